@@ -52,7 +52,8 @@ Two implementations share these rules and agree bit for bit on a sampled traject
 :func:`compute_contact_forces` (a whole trajectory, vectorised over frames and points) and
 :func:`step_contact_forces` (one step of a forward simulation, plain Python floats). The
 forward simulation's hot loop uses the same law fused with the feet's kinematics
-(``_make_planar_feet_law``), and :mod:`humanbody.batch` vectorises it over rollouts.
+(``_make_planar_feet_law``, compiled in :mod:`humanbody._kernels`), and
+:mod:`humanbody.batch` vectorises it over rollouts.
 """
 
 from __future__ import annotations
@@ -199,31 +200,43 @@ class ContactState:
     """Memory of :func:`step_contact_forces`: mutable scratch space, like ``pin.Data``.
 
     ``step_contact_forces`` updates it in place. Take a :meth:`copy` before the stages of a
-    multi-stage integrator so that the anchors advance once per step.
+    multi-stage integrator so that the anchors advance once per step. Sequences given are
+    stored as numpy arrays, which the compiled simulation step updates in place.
 
     Attributes:
-        anchor_x_m: Anchor x₀ per point in [m] (0 when not in contact).
-        in_contact: Whether each point was below the ground at the last step.
+        anchor_x_m: Anchor x₀ per point in [m] (0 when not in contact), float array.
+        in_contact: Whether each point was below the ground at the last step, bool array.
     """
 
-    anchor_x_m: list[float]
-    in_contact: list[bool]
+    anchor_x_m: np.ndarray
+    in_contact: np.ndarray
 
     def __post_init__(self) -> None:
-        if len(self.anchor_x_m) != len(self.in_contact):
+        self.anchor_x_m = np.array(self.anchor_x_m, dtype=float)
+        self.in_contact = np.array(self.in_contact, dtype=bool)
+        if self.anchor_x_m.ndim != 1 or self.anchor_x_m.shape != self.in_contact.shape:
             raise InputError(
-                f"anchor_x_m ({len(self.anchor_x_m)}) and in_contact ({len(self.in_contact)})"
-                " must have one entry per point"
+                f"anchor_x_m (shape {self.anchor_x_m.shape}) and in_contact (shape"
+                f" {self.in_contact.shape}) must be 1-D with one entry per point"
             )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ContactState):
+            return NotImplemented
+        return np.array_equal(self.anchor_x_m, other.anchor_x_m) and np.array_equal(
+            self.in_contact, other.in_contact
+        )
+
+    __hash__ = None  # mutable
 
     @classmethod
     def initial(cls, n_points: int) -> ContactState:
         """State with no point in contact (no anchor yet)."""
-        return cls([0.0] * n_points, [False] * n_points)
+        return cls(np.zeros(n_points), np.zeros(n_points, dtype=bool))
 
     def copy(self) -> ContactState:
         """Independent copy of the state."""
-        return ContactState(list(self.anchor_x_m), list(self.in_contact))
+        return ContactState(self.anchor_x_m, self.in_contact)
 
 
 @dataclass(frozen=True)
@@ -398,7 +411,8 @@ def _make_step_law(params: ContactParams):
 
     The closure ``law(points, anchors, in_contact) -> [(F_x, F_y), ...]`` takes the points
     as ``(x, y, ẋ, ẏ)`` tuples of floats and updates ``anchors`` and ``in_contact`` (the
-    lists of a :class:`ContactState`) in place. It is the forward simulation's hot loop:
+    arrays of a :class:`ContactState`) in place. It is the hot loop of the simulations that
+    do not take the planar path (free-flyer and fixed bases, the power-law spring):
     constants are read once here, not once per point and step.
     """
     k_x, k_y = params.K_x_N_per_m, params.K_y_N_per_m
@@ -576,14 +590,15 @@ def _make_planar_feet_law(params: ContactParams, feet: Sequence[Sequence[tuple[f
     in world axes. A point at offset p of the foot is at o + d with d = R·p, and moves at
     c + ω·ez × d = (cₓ − ω·d_y, c_y + ω·dₓ). The closure ``law(poses, anchors,
     in_contact)`` takes one ``(oₓ, o_y, r₀₀, r₀₁, r₁₀, r₁₁, cₓ, c_y, ω)`` per foot,
-    updates the :class:`ContactState` lists in place, and returns the point forces (feet
+    updates the :class:`ContactState` arrays in place, and returns the point forces (feet
     in order, points in order) and per foot its ground wrench in its own frame: the
     total force Rᵀ·ΣF and the moment Σ(dₓ·F_y − d_y·Fₓ) about Z at the foot origin.
 
     The law's arithmetic is that of :func:`step_contact_forces`, fused with the
     kinematics: a point above the ground costs one height, not a position and a velocity.
-    Positions and velocities are those of the spatial formula up to rounding. This is the
-    forward simulation's hot loop (``docs/performance.md``).
+    Positions and velocities are those of the spatial formula up to rounding. It is the
+    Python reference of the simulation's compiled hot loop,
+    :func:`humanbody._kernels.planar_feet_contact` (``docs/performance.md``).
     """
     neg_k_x, neg_k_y = -params.K_x_N_per_m, -params.K_y_N_per_m
     k_x, d_x, d_y = params.K_x_N_per_m, params.D_x_Ns_per_m, params.D_y_Ns_per_m

@@ -12,13 +12,13 @@ returns forces along world X and Y. In the planar model that is the whole story.
 free-flyer and fixed bases the same law is applied in the world XY plane: a point's z is
 ignored and the ground pushes along Y and pulls along X only (no force along Z).
 
-The hot loop. One step with contact costs one ``pin.forwardKinematics`` and one
-``pin.aba``; everything else is plain Python scalars, because from Python the cost of a
-step is the number of calls into C++ and numpy, not the arithmetic
-(``docs/performance.md``). The 8 point positions and velocities come from the two foot
-joints' placements ``data.oMi[j]`` and local spatial velocities ``data.v[j]``, read
-through numpy views of Pinocchio's own memory, and the points' fixed offsets in the joint
-frame; the 4 point forces of a foot are summed into one joint-local wrench (a
+The hot loop. One step with contact costs one ``pin.forwardKinematics``, one call of the
+compiled contact law and one ``pin.aba``; the springs are plain Python scalars, because
+from Python the cost of a step is the number of calls into C++ and numpy, not the
+arithmetic (``docs/performance.md``). The 8 point positions and velocities come from the
+two foot joints' placements ``data.oMi[j]`` and local spatial velocities ``data.v[j]``,
+read through numpy views of Pinocchio's own memory, and the points' fixed offsets in the
+joint frame; the 4 point forces of a foot are summed into one joint-local wrench (a
 ``pin.Force`` in ``fext``, written in place). With the rows R₀, R₁ of the joint rotation R
 and the offsets pᵢ (joint frame), a world force (fₓ, f_y, 0) at each point gives the
 local wrench
@@ -29,9 +29,11 @@ which is Rᵀf and Σ pᵢ × Rᵀfᵢ written out (``point_forces_to_joint_forc
 same from world positions, and ``tests/test_forward.py`` checks the two agree). A body that
 moves in the world XY plane (planar root, revolute joints about Z, points at z = 0 of
 their joints) takes a planar path with the same arithmetic less its exact zeros: the law
-and the kinematics in one pass (``humanbody.contact._make_planar_feet_law``), a point above
-the ground costing one height (``tests/test_forward.py`` checks it against the
-straightforward per-frame path). ABA runs in Pinocchio's WORLD convention, which gives the
+and the kinematics in one pass, a point above the ground costing one height, compiled
+(:mod:`humanbody._kernels`, whose Python reference is
+``humanbody.contact._make_planar_feet_law``; ``tests/test_kernels.py`` checks the two
+agree to the last bit and ``tests/test_forward.py`` checks the path against the
+straightforward per-frame one). ABA runs in Pinocchio's WORLD convention, which gives the
 same accelerations to rounding and is ≈ 0.3 µs faster per call. Many rollouts at once:
 :func:`humanbody.batch.simulate_batch`.
 
@@ -76,6 +78,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
+from . import _kernels
 from ._validate import finite_array, finite_float, nonnegative_float, one_of, positive_float
 from .contact import ContactParams, ContactState, _make_step_law
 from .exceptions import InputError, SimulationError
@@ -438,130 +441,119 @@ def _make_contact_step(
 
 
 def _make_planar_contact_step(model, data, geometry, params):
-    """The planar contact step: kinematics and the law of :mod:`humanbody.contact` fused.
+    """The planar contact step: one ``forwardKinematics``, then the compiled law.
 
-    The arithmetic is that of ``humanbody.contact._make_planar_feet_law``, operation for
-    operation (so the forces are the same to the last bit), inlined here because it is the
-    simulation's hot loop: calling the law, packing the feet's poses for it and collecting
-    its results cost ≈ 1 µs of a ≈ 8 µs step. With ``record=False`` the point forces are
-    not kept (``None`` is returned): only ``fext`` is needed to step.
+    The law is ``humanbody.contact._make_planar_feet_law``'s, compiled
+    (:func:`humanbody._kernels.planar_feet_contact`, same operations in the same order, so
+    the same forces to the last bit). The kernel reads the feet's placements and twists
+    straight from Pinocchio's ``data.oMi`` and ``data.v`` and writes the feet's wrenches
+    straight into ``fext``, through numpy views of their memory
+    (:class:`_FootArrays`). The closure returns the point forces, a copy, or
+    ``None`` with ``record=False``: only ``fext`` is needed to step.
     """
     forward_kinematics = pin.forwardKinematics
+    law = _kernels.planar_feet_contact()
     fext = _zero_fext(model)
-    neg_k_x, neg_k_y = -params.K_x_N_per_m, -params.K_y_N_per_m
-    k_x, d_x, d_y = params.K_x_N_per_m, params.D_x_Ns_per_m, params.D_y_Ns_per_m
-    y_g, clamp, mu = params.ground_height_m, params.clamp_adhesion, params.friction_coefficient
-    # Without friction an unloaded point under the clamp carries nothing at all.
-    drop_unloaded = clamp and mu is None
-    copysign = math.copysign
-    no_force = (0.0, 0.0)
-    n_points = geometry.n_points
-    joints = [j for j, _ in geometry.joints]
-    placements, velocities = _stacked_foot_views(data, joints)
-    # memoryviews of the wrenches: an item write costs ≈ 20 ns against numpy's ≈ 33 ns.
-    wrenches = [memoryview(fext[j].vector) for j in joints]
-    offsets = [
-        tuple((i, float(px), float(py)) for i, px, py, _ in pts) for _, pts in geometry.joints
-    ]
-    feet = tuple(zip(wrenches, offsets, strict=True))
+    feet = _FootArrays(data, fext, [j for j, _ in geometry.joints])
+    placements, twists, wrenches = feet.placements, feet.twists, feet.wrenches
+    offsets_m = np.array([(px, py) for _, pts in geometry.joints for _, px, py, _ in pts])
+    first_point = np.cumsum([0] + [len(pts) for _, pts in geometry.joints], dtype=np.int64)
+    forces_N = np.zeros((geometry.n_points, 2))
+    friction = params.friction_coefficient is not None
+    constants = (
+        params.K_x_N_per_m,
+        params.K_y_N_per_m,
+        params.D_x_Ns_per_m,
+        params.D_y_Ns_per_m,
+        params.ground_height_m,
+        params.clamp_adhesion,
+        friction,
+        params.friction_coefficient if friction else 0.0,
+    )
+    aliased = feet.aliased
 
     def contact_step(q, v, state, record=True):
         forward_kinematics(model, data, q, v)
-        anchors, contact = state.anchor_x_m, state.in_contact
-        forces = [no_force] * n_points if record else None
-        # Two tolists for all feet: R column-major then the origin, and the local twist.
-        for (r00, r10, _, r01, r11, _, _, _, _, ox, oy, _), (l0, l1, _, _, _, w), (
-            wrench,
-            points,
-        ) in zip(placements.tolist(), velocities.tolist(), feet, strict=True):
-            cx, cy = r00 * l0 + r01 * l1, r10 * l0 + r11 * l1  # world origin velocity R·l
-            fx_sum = fy_sum = moment = 0.0
-            for i, px, py in points:
-                dy = r10 * px + r11 * py
-                y = oy + dy
-                if not y < y_g:  # above the ground (or NaN): one height is all it costs
-                    if contact[i]:
-                        anchors[i] = 0.0
-                        contact[i] = False
-                    continue
-                dx = r00 * px + r01 * py
-                x = ox + dx
-                if not contact[i]:
-                    anchors[i] = x
-                    contact[i] = True
-                f_y = neg_k_y * (y - y_g) - d_y * (cy + w * dx)
-                if f_y < 0.0 and clamp:  # unloaded
-                    f_y = 0.0
-                    if drop_unloaded:
-                        continue
-                f_x = neg_k_x * (x - anchors[i]) - d_x * (cx - w * dy)
-                if mu is not None:
-                    limit = mu * f_y if f_y > 0.0 else 0.0
-                    if abs(f_x) > limit:
-                        f_x = copysign(limit, f_x)
-                        anchors[i] = x + f_x / k_x
-                if record:
-                    forces[i] = (f_x, f_y)
-                fx_sum += f_x
-                fy_sum += f_y
-                moment += dx * f_y - dy * f_x
-            # Rᵀ·ΣF in the foot's axes and the moment about Z; the other three entries of
-            # the wrench stay 0. Three item writes cost less than one slice assignment.
-            wrench[0] = fx_sum * r00 + fy_sum * r10
-            wrench[1] = fx_sum * r01 + fy_sum * r11
-            wrench[5] = moment
-        return forces
+        if not aliased:
+            feet.read()
+        law(
+            placements, twists, offsets_m, first_point, state.anchor_x_m, state.in_contact,
+            wrenches, forces_N, *constants,
+        )  # fmt: skip
+        if not aliased:
+            feet.write()
+        return forces_N.copy() if record else None
 
     return contact_step, fext
 
 
-def _stacked_foot_views(data: pin.Data, joints: list[int]):
-    """Views of ``data.oMi[j]`` and ``data.v[j]`` of all ``joints``, each read by one tolist.
+class _FootArrays:
+    """The arrays the compiled contact law reads and writes, over Pinocchio's memory.
 
-    Row k of the first is joint k's placement as 12 floats (R column-major, then the
-    origin), of the second its local twist (linear, angular). Pinocchio keeps ``oMi`` and
-    ``v`` in contiguous std::vectors of SE3 (R then t, 96 bytes) and Motion (48 bytes), so
-    when the rows are evenly spaced in memory one strided numpy view covers them all: a
-    tolist costs ≈ 0.1 µs whatever its size, and this saves four of six per step. The layout
-    is checked here, against Pinocchio's own views; otherwise per-joint views are stacked
-    by a slower object with the same ``tolist``.
+    ``placements`` (n_feet, 12): row k is foot joint k's ``data.oMi`` (R column-major,
+    then the origin); ``twists`` (n_feet, 6): its ``data.v`` (linear, angular);
+    ``wrenches`` (n_feet, 6): its ``fext`` entry (linear, angular). Pinocchio keeps
+    ``oMi``, ``v`` and a ``StdVec_Force`` in contiguous std::vectors of SE3 (R then t, 96
+    bytes), Motion and Force (48 bytes), so when the foot joints' rows are evenly spaced
+    one strided numpy view covers them all and the kernel reads and writes Pinocchio's
+    memory with no copy. The layout is checked here against Pinocchio's own per-joint
+    views; where it does not hold (``aliased`` is False), :meth:`read` and :meth:`write`
+    copy through buffers instead.
     """
-    rotations = [data.oMi[j].rotation for j in joints]
-    translations = [data.oMi[j].translation for j in joints]
-    twists = [data.v[j].vector for j in joints]
 
-    def address(view: np.ndarray) -> int:
-        return view.__array_interface__["data"][0]
-
-    def evenly_spaced(views: list[np.ndarray]) -> int | None:
-        starts = [address(view) for view in views]
-        steps = {b - a for a, b in itertools.pairwise(starts)}
-        return steps.pop() if len(steps) == 1 else (0 if len(starts) == 1 else None)
-
-    placement_step, twist_step = evenly_spaced(rotations), evenly_spaced(twists)
-    contiguous = all(
-        r.flags.f_contiguous and address(t) == address(r) + r.nbytes and t.flags.c_contiguous
-        for r, t in zip(rotations, translations, strict=True)
-    ) and all(t.flags.c_contiguous for t in twists)
-    if placement_step is not None and twist_step is not None and contiguous:
-        strided = np.lib.stride_tricks.as_strided
-        item = rotations[0].itemsize
-        placements = strided(
-            rotations[0].ravel(order="F"), (len(joints), 12), (placement_step, item)
+    def __init__(self, data: pin.Data, fext: pin.StdVec_Force, joints: list[int]) -> None:
+        self._rotations = [data.oMi[j].rotation for j in joints]
+        self._translations = [data.oMi[j].translation for j in joints]
+        self._twists = [data.v[j].vector for j in joints]
+        self._forces = [fext[j].vector for j in joints]
+        placements_fit = all(
+            r.flags.f_contiguous and _address(t) == _address(r) + r.nbytes
+            for r, t in zip(self._rotations, self._translations, strict=True)
         )
-        velocities = strided(twists[0], (len(joints), 6), (twist_step, item))
-        return placements, velocities
-    return _Rows(rotations, translations), _Rows(twists)  # pragma: no cover
+        placements = _strided_rows([r.ravel(order="F") for r in self._rotations], 12)
+        twists = _strided_rows(self._twists, 6)
+        wrenches = _strided_rows(self._forces, 6)
+        self.aliased = placements_fit and all(
+            rows is not None for rows in (placements, twists, wrenches)
+        )
+        if self.aliased:
+            self.placements, self.twists, self.wrenches = placements, twists, wrenches
+        else:
+            n = len(joints)
+            self.placements, self.twists, self.wrenches = (
+                np.zeros((n, 12)), np.zeros((n, 6)), np.zeros((n, 6))
+            )  # fmt: skip
+
+    def read(self) -> None:
+        """Copy the feet's placements and twists from ``data`` (buffers only)."""
+        for k, (r, t, w) in enumerate(
+            zip(self._rotations, self._translations, self._twists, strict=True)
+        ):
+            self.placements[k, :9] = r.ravel(order="F")
+            self.placements[k, 9:] = t
+            self.twists[k] = w
+
+    def write(self) -> None:
+        """Copy the feet's wrenches into ``fext`` (buffers only)."""
+        for k, force in enumerate(self._forces):
+            force[:] = self.wrenches[k]
 
 
-class _Rows:
-    """Per-joint views read as one list of rows, the fallback of :func:`_stacked_foot_views`."""
+def _address(view: np.ndarray) -> int:
+    return view.__array_interface__["data"][0]
 
-    def __init__(self, *columns: list[np.ndarray]) -> None:
-        self._rows = list(zip(*columns, strict=True))
 
-    def tolist(self) -> list[list[float]]:
-        return [[x for view in row for x in view.ravel(order="F").tolist()] for row in self._rows]
+def _strided_rows(views: list[np.ndarray], width: int) -> np.ndarray | None:
+    """One (len(views), width) view whose row k is ``width`` floats from ``views[k]``'s
+    first, or None unless every row is contiguous and the rows are evenly spaced."""
+    if not all(view.flags.c_contiguous and view.dtype == np.float64 for view in views):
+        return None
+    steps = {_address(b) - _address(a) for a, b in itertools.pairwise(views)}
+    if len(steps) > 1:
+        return None
+    step = steps.pop() if steps else 0
+    item = views[0].itemsize
+    return np.lib.stride_tricks.as_strided(views[0], (len(views), width), (step, item))
 
 
 def _make_spatial_contact_step(model, data, geometry, params):

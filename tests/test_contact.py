@@ -162,7 +162,7 @@ def test_batch_and_step_agree_exactly(friction, clamp):
     for i in range(position.shape[0]):
         stepped.append(step_contact_forces(position[i], velocity[i], p, state))
         anchors.append(list(state.anchor_x_m))
-        assert state.in_contact == batch.in_contact[i].tolist()
+        np.testing.assert_array_equal(state.in_contact, batch.in_contact[i])
     # Exact: both perform the same IEEE operations in the same order.
     np.testing.assert_array_equal(np.array(stepped), batch.force_N)
     np.testing.assert_array_equal(np.array(anchors), batch.anchor_x_m)
@@ -427,7 +427,7 @@ def test_planar_feet_law_matches_the_step_law(exponent):
         forces, _ = law(poses, fused_state.anchor_x_m, fused_state.in_contact)
         expected = step_contact_forces(np.array(positions), np.array(velocities), p, state)
         np.testing.assert_allclose(np.array(forces), expected, atol=FORCE_ATOL_N)
-        assert fused_state.in_contact == state.in_contact
+        np.testing.assert_array_equal(fused_state.in_contact, state.in_contact)
     assert any(state.in_contact)
 
 
