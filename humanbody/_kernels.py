@@ -18,7 +18,7 @@ from __future__ import annotations
 import functools
 import math
 
-__all__ = ["planar_feet_contact"]
+__all__ = ["planar_chain_motion", "planar_feet_contact", "slipping_anchor"]
 
 
 def _planar_feet_contact(
@@ -102,18 +102,118 @@ def _planar_feet_contact(
         wrenches[foot, 5] = moment
 
 
+def _slipping_anchor(x_m, damping_N, limit_N, in_contact, K_x_N_per_m, anchor_m, f_x_N, slipping):
+    """The slipping anchor of ``humanbody.contact._friction_law`` over a trajectory.
+
+    Each point in time order: the anchor is set at touchdown, the spring force
+    −K_x·(x − x₀) − D_x·ẋ is limited to ±μ·F_y, and a limited force moves the anchor to
+    where the spring gives the limit (x₀ = x + F_x/K_x).
+
+    Args:
+        x_m: (n_frames, n_points) world x of the points.
+        damping_N: (n_frames, n_points) D_x·ẋ.
+        limit_N: (n_frames, n_points) μ·max(F_y, 0).
+        in_contact: (n_frames, n_points) bool, y < y_g.
+        K_x_N_per_m: Horizontal stiffness.
+        anchor_m, f_x_N, slipping: (n_frames, n_points) outputs, written where in contact
+            and left as they are (zero) elsewhere.
+    """
+    neg_k_x = -K_x_N_per_m
+    n_frames, n_points = x_m.shape
+    for i in range(n_points):
+        held = 0.0
+        for k in range(n_frames):
+            if not in_contact[k, i]:
+                continue
+            x = x_m[k, i]
+            if k == 0 or not in_contact[k - 1, i]:  # touchdown
+                held = x
+            trial = neg_k_x * (x - held) - damping_N[k, i]
+            limit = limit_N[k, i]
+            if abs(trial) > limit:
+                trial = math.copysign(limit, trial)
+                held = x + trial / K_x_N_per_m
+                slipping[k, i] = True
+            anchor_m[k, i] = held
+            f_x_N[k, i] = trial
+
+
+def _planar_chain_motion(
+    q, v, parents, idx_q, idx_v, offset_m, turn, unit, origin_m, rotation, velocity_m_s,
+    omega_rad_s,
+):  # fmt: skip
+    """World motion of every joint of a planar chain, sample by sample.
+
+    The arithmetic of ``humanbody.inverse._compute_joint_motion`` (which documents it) in
+    real pairs: a point or rotation is (re, im), the product of a and b is
+    (a.re·b.re − a.im·b.im, a.re·b.im + a.im·b.re) as numpy's complex product.
+
+    Args:
+        q: (n, nq) configurations; joint 1 the planar root (x, y, cos θ, sin θ).
+        v: (n, nv) velocities; the root's (vₓ, v_y) in its own frame, then ω.
+        parents, idx_q, idx_v: (njoints,) Pinocchio's ``model.parents`` and indices.
+        offset_m: (njoints, 2) each joint placement's translation (x, y).
+        turn: (njoints, 2) each joint placement's rotation as (cos, sin).
+        unit: (n, njoints, 2) (cos q, sin q) of every revolute joint (from numpy, so that
+            the sines and cosines are numpy's); row 0 and 1 unused.
+        origin_m, rotation, velocity_m_s: (n, njoints, 2) outputs (rotation as
+            (cos, sin)); omega_rad_s: (n, njoints) output.
+    """
+    for s in range(q.shape[0]):
+        iq, iv = idx_q[1], idx_v[1]
+        # Root: offset + turn·(x + i·y), turn·(cos θ + i·sin θ), rotation·(vₓ + i·v_y).
+        tr, ti = turn[1, 0], turn[1, 1]
+        px, py = q[s, iq], q[s, iq + 1]
+        origin_m[s, 1, 0] = offset_m[1, 0] + (tr * px - ti * py)
+        origin_m[s, 1, 1] = offset_m[1, 1] + (tr * py + ti * px)
+        c, sn = q[s, iq + 2], q[s, iq + 3]
+        rr, ri = tr * c - ti * sn, tr * sn + ti * c
+        rotation[s, 1, 0], rotation[s, 1, 1] = rr, ri
+        lx, ly = v[s, iv], v[s, iv + 1]
+        velocity_m_s[s, 1, 0] = rr * lx - ri * ly
+        velocity_m_s[s, 1, 1] = rr * ly + ri * lx
+        omega_rad_s[s, 1] = v[s, iv + 2]
+        for j in range(2, parents.shape[0]):
+            p = parents[j]
+            rr, ri = rotation[s, p, 0], rotation[s, p, 1]
+            w = omega_rad_s[s, p]
+            # d = rotation_parent·offset
+            dx = rr * offset_m[j, 0] - ri * offset_m[j, 1]
+            dy = rr * offset_m[j, 1] + ri * offset_m[j, 0]
+            origin_m[s, j, 0] = origin_m[s, p, 0] + dx
+            origin_m[s, j, 1] = origin_m[s, p, 1] + dy
+            # (rotation_parent·turn)·unit
+            ar, ai = rr * turn[j, 0] - ri * turn[j, 1], rr * turn[j, 1] + ri * turn[j, 0]
+            ur, ui = unit[s, j, 0], unit[s, j, 1]
+            rotation[s, j, 0] = ar * ur - ai * ui
+            rotation[s, j, 1] = ar * ui + ai * ur
+            # velocity_parent + (i·ω)·d, with i·ω = (0·ω − 1·0, 0·0 + 1·ω) as numpy forms it
+            wr, wi = 0.0 * w - 0.0, 0.0 + w
+            velocity_m_s[s, j, 0] = velocity_m_s[s, p, 0] + (wr * dx - wi * dy)
+            velocity_m_s[s, j, 1] = velocity_m_s[s, p, 1] + (wr * dy + wi * dx)
+            omega_rad_s[s, j] = w + v[s, idx_v[j]]
+
+
 def _signature(*arguments: str) -> str:
     """A Numba signature of arrays of any layout (so that Pinocchio's strided views and
     fresh arrays share one compiled version, loaded from the cache when first asked for)."""
     return "void(" + ", ".join(arguments) + ")"
 
 
-_ARRAY_1D, _ARRAY_2D = "float64[:]", "float64[:, :]"
+_ARRAY_1D, _ARRAY_2D, _ARRAY_3D = "float64[:]", "float64[:, :]", "float64[:, :, :]"
+_INDICES, _FLAGS_2D = "int64[:]", "boolean[:, :]"
 _SIGNATURES = {
     _planar_feet_contact: _signature(
         *(_ARRAY_2D, _ARRAY_2D, _ARRAY_2D, "int64[:]"),  # placements … first_point
         *(_ARRAY_1D, "boolean[:]", _ARRAY_2D, _ARRAY_2D),  # anchors … forces_N
         *(["float64"] * 5 + ["boolean", "boolean", "float64"]),  # the law's constants
+    ),
+    _slipping_anchor: _signature(
+        *[_ARRAY_2D] * 3, _FLAGS_2D, "float64", _ARRAY_2D, _ARRAY_2D, _FLAGS_2D
+    ),
+    _planar_chain_motion: _signature(
+        *(_ARRAY_2D, _ARRAY_2D, _INDICES, _INDICES, _INDICES, _ARRAY_2D, _ARRAY_2D),
+        *(_ARRAY_3D, _ARRAY_3D, _ARRAY_3D, _ARRAY_3D, _ARRAY_2D),
     ),
 }
 
@@ -128,3 +228,13 @@ def _compiled(function):
 def planar_feet_contact():
     """The compiled :func:`_planar_feet_contact` (compiled, or loaded, on first call)."""
     return _compiled(_planar_feet_contact)
+
+
+def slipping_anchor():
+    """The compiled :func:`_slipping_anchor` (compiled, or loaded, on first call)."""
+    return _compiled(_slipping_anchor)
+
+
+def planar_chain_motion():
+    """The compiled :func:`_planar_chain_motion` (compiled, or loaded, on first call)."""
+    return _compiled(_planar_chain_motion)

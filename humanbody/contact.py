@@ -65,6 +65,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from . import _kernels
 from ._validate import finite_array, finite_float, nonnegative_float, positive_float
 from .exceptions import InputError
 
@@ -332,46 +333,24 @@ def _friction_law(
     """Anchors [m], F_x [N] and slip flags of the slipping anchor, (n_frames, n_points).
 
     Slip moves the anchor, which changes later frames: the law is sequential in time. It
-    runs point by point in plain Python floats over the frames in contact only (numpy's
-    per-call cost over 8 points per frame was most of the time); the arithmetic is that of
-    :func:`step_contact_forces`, operation for operation, so the two agree bit for bit.
+    runs point by point over the frames in contact, compiled
+    (:func:`humanbody._kernels.slipping_anchor`); the products D_x·ẋ and μ·max(F_y, 0) are
+    numpy's, the rest the arithmetic of :func:`step_contact_forces`, operation for
+    operation, so the two agree bit for bit.
     """
-    n_frames, n_points = x.shape
-    neg_k_x, k_x = -params.K_x_N_per_m, params.K_x_N_per_m
-    copysign = math.copysign
-    # Point-major flat lists (index = point·n_frames + frame), so that one loop runs over
-    # every (point, frame) in contact, in time order for each point.
-    touchdown = in_contact.copy()
-    touchdown[1:] &= ~in_contact[:-1]
-    xs = x.T.ravel().tolist()
-    starts = touchdown.T.ravel().tolist()
-    # The same products as the step law, computed once for every frame and point.
-    damping = (params.D_x_Ns_per_m * vx).T.ravel().tolist()
-    limits = (params.friction_coefficient * np.maximum(f_y, 0.0)).T.ravel().tolist()
-    anchor = [0.0] * (n_points * n_frames)
-    f_x = [0.0] * (n_points * n_frames)
-    slips = []
-    held = 0.0
-    for k in np.flatnonzero(in_contact.T).tolist():
-        x_k = xs[k]
-        if starts[k]:
-            held = x_k
-        trial = neg_k_x * (x_k - held) - damping[k]
-        limit = limits[k]
-        if abs(trial) > limit:
-            trial = copysign(limit, trial)
-            held = x_k + trial / k_x
-            slips.append(k)
-        anchor[k] = held
-        f_x[k] = trial
-    slipping = np.zeros(n_points * n_frames, dtype=bool)
-    slipping[slips] = True
-    shape = (n_points, n_frames)
-    return (
-        np.array(anchor).reshape(shape).T,
-        np.array(f_x).reshape(shape).T,
-        slipping.reshape(shape).T,
+    anchor, f_x = np.zeros_like(x), np.zeros_like(x)
+    slipping = np.zeros(x.shape, dtype=bool)
+    _kernels.slipping_anchor()(
+        x,
+        params.D_x_Ns_per_m * vx,
+        params.friction_coefficient * np.maximum(f_y, 0.0),
+        in_contact,
+        params.K_x_N_per_m,
+        anchor,
+        f_x,
+        slipping,
     )
+    return anchor, f_x, slipping
 
 
 def step_contact_forces(

@@ -58,6 +58,7 @@ from types import MappingProxyType
 import numpy as np
 import pinocchio as pin
 
+from . import _kernels
 from ._validate import finite_array, one_of
 from .contact import (
     ContactForces,
@@ -66,7 +67,7 @@ from .contact import (
 )
 from .exceptions import InputError, ModelError
 from .gait import WinterGait, shift_half_stride
-from .model import BodyModel
+from .model import BodyModel, PlanarChain
 from .trajectory import Trajectory
 
 __all__ = [
@@ -293,20 +294,16 @@ def _spans_one_cycle(cycle_pct: np.ndarray) -> bool:
     return bool(abs(cycle_pct[0]) < _CYCLE_TOL_PCT and abs(cycle_pct[-1] - 100.0) < _CYCLE_TOL_PCT)
 
 
-def _check_planar_chain(model: pin.Model) -> None:
-    """The structure the numpy kinematics below rely on (that of :func:`load_model`)."""
-    kinds = [model.joints[j].shortname() for j in range(1, model.njoints)]
-    if kinds != ["JointModelPlanar"] + ["JointModelRZ"] * len(JOINT_NAMES):
+def _sagittal_chain(body: BodyModel) -> PlanarChain:
+    """The structure the kinematics below rely on (that of :func:`load_model`)."""
+    chain = body.planar_chain
+    missing = [name for name in JOINT_NAMES if name not in chain.joint_ids]
+    if missing or len(chain.joint_ids) != len(JOINT_NAMES) + 2:  # + universe and root
         raise ModelError(
-            f"the sagittal analysis needs a planar root then {len(JOINT_NAMES)} revolute-Z"
-            f" joints, got {kinds}"
+            f"the sagittal analysis needs a planar root then the joints {JOINT_NAMES},"
+            f" got {list(chain.joint_ids)[1:]}"
         )
-    for j in range(1, model.njoints):
-        rotation = model.jointPlacements[j].rotation
-        if rotation[2, 2] != 1.0 or rotation[:2, 2].any() or rotation[2, :2].any():
-            raise ModelError(
-                f"joint {model.names[j]!r} has a placement that does not rotate about Z only"
-            )
+    return chain
 
 
 def _xy(z: np.ndarray) -> np.ndarray:
@@ -315,62 +312,49 @@ def _xy(z: np.ndarray) -> np.ndarray:
 
 
 def _compute_joint_motion(
-    model: pin.Model, q: np.ndarray, v: np.ndarray
+    chain: PlanarChain, q: np.ndarray, v: np.ndarray
 ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """World motion of every joint frame over all samples: Pinocchio's forward kinematics
-    (``data.oMi``, ``getVelocity(..., LOCAL_WORLD_ALIGNED)``) in numpy, for a planar chain.
+    (``data.oMi``, ``getVelocity(..., LOCAL_WORLD_ALIGNED)``) for a planar chain, as one
+    compiled loop over the samples (:func:`humanbody._kernels.planar_chain_motion`).
 
     In the plane a point is the complex number x + i·y and a rotation by φ is e^{iφ}. A
     child frame sits at o_child = o_parent + d, d = e^{iφ_parent}·t (t its placement
     translation), and moves at ȯ_child = ȯ_parent + i·ω_parent·d (ω × d in the plane).
     The planar root's rotation is cos θ + i·sin θ taken from q as Pinocchio takes it, and
-    its linear velocity is in its own frame.
+    its linear velocity is in its own frame. The kernel forms these complex products in
+    real pairs, operation for operation as numpy's complex arithmetic would.
 
     Returns:
         Joint id → (origin [m], rotation e^{iφ}, origin velocity [m/s], angular velocity
         about +Z [rad/s]), each (n,), the first three complex.
     """
-    _check_planar_chain(model)
-    placement = {
-        j: (
-            complex(*model.jointPlacements[j].translation[:2]),
-            complex(*model.jointPlacements[j].rotation[:2, 0]),
-        )
-        for j in range(1, model.njoints)
+    n, nj = q.shape[0], chain.parents.shape[0]
+    # Every revolute joint's (cos q, sin q) in one numpy pass (rows 0 and 1 unused).
+    unit = np.zeros((n, nj, 2))
+    revolute = slice(_ROOT_JOINT_ID + 1, None)
+    angle = q[:, chain.idx_q[revolute]]
+    unit[:, revolute, 0], unit[:, revolute, 1] = np.cos(angle), np.sin(angle)
+    origin, rotation, velocity = (np.zeros((n, nj, 2)) for _ in range(3))
+    omega = np.zeros((n, nj))
+    _kernels.planar_chain_motion()(
+        np.ascontiguousarray(q, dtype=float), np.ascontiguousarray(v, dtype=float),
+        chain.parents, chain.idx_q, chain.idx_v, chain.offset_m, chain.turn, unit, origin,
+        rotation, velocity, omega,
+    )  # fmt: skip
+    # (re, im) pairs are complex numbers in memory: complex views, no copy.
+    origin, rotation, velocity = (
+        x.view(np.complex128)[..., 0] for x in (origin, rotation, velocity)
+    )
+    return {
+        j: (origin[:, j], rotation[:, j], velocity[:, j], omega[:, j])
+        for j in range(_ROOT_JOINT_ID, nj)
     }
-    root = model.joints[_ROOT_JOINT_ID]
-    iq, iv = root.idx_q, root.idx_v
-    offset, turn = placement[_ROOT_JOINT_ID]
-    rotation = turn * (q[:, iq + 2] + 1j * q[:, iq + 3])
-    motion = {
-        _ROOT_JOINT_ID: (
-            offset + turn * (q[:, iq] + 1j * q[:, iq + 1]),
-            rotation,
-            rotation * (v[:, iv] + 1j * v[:, iv + 1]),
-            v[:, iv + 2],
-        )
-    }
-    children = range(_ROOT_JOINT_ID + 1, model.njoints)  # parents come before children
-    joints, parents = model.joints, model.parents
-    # Every joint's e^{iq} in one pass, samples first as in the loop below.
-    angle = q[:, [joints[j].idx_q for j in children]]
-    unit = np.cos(angle) + 1j * np.sin(angle)
-    rate = v[:, [joints[j].idx_v for j in children]]
-    for k, j in enumerate(children):
-        origin, rotation, velocity, omega = motion[parents[j]]
-        offset, turn = placement[j]
-        d = rotation * offset
-        motion[j] = (
-            origin + d,
-            rotation * turn * unit[:, k],
-            velocity + 1j * omega * d,
-            omega + rate[:, k],
-        )
-    return motion
 
 
 def _generalized_point_forces(
-    model: pin.Model,
+    chain: PlanarChain,
+    nv: int,
     joint_origin_m: Mapping[int, np.ndarray],
     root_pitch_rad: np.ndarray,
     parent_joints: list[int],
@@ -385,15 +369,16 @@ def _generalized_point_forces(
     (its linear velocity is in the pelvis frame) and the moment about its origin.
 
     Args:
-        model: The planar model.
+        chain: The planar model's structure.
+        nv: Its number of velocity coordinates.
         joint_origin_m: Joint id → world (x, y) of its origin [m], (n, 2), every joint.
         root_pitch_rad: Pelvis pitch [rad], (n,).
         parent_joints: Joint id carrying each point.
         position_m: World (x, y) of the points [m], (n, n_points, 2).
         force_N: World (F_x, F_y) on the points [N], (n, n_points, 2).
     """
-    tau = np.zeros((position_m.shape[0], model.nv))
-    parents = list(model.parents)
+    tau = np.zeros((position_m.shape[0], nv))
+    parents = chain.parents.tolist()
     carriers = [set() for _ in parent_joints]
     for i, joint in enumerate(parent_joints):
         while joint > 0:
@@ -406,7 +391,7 @@ def _generalized_point_forces(
             f = force_N[:, carried]
             total = f.sum(axis=1)
             cos, sin = np.cos(root_pitch_rad), np.sin(root_pitch_rad)
-            iv = model.joints[_ROOT_JOINT_ID].idx_v
+            iv = int(chain.idx_v[_ROOT_JOINT_ID])
             tau[:, iv] = cos * total[:, 0] + sin * total[:, 1]
             tau[:, iv + 1] = -sin * total[:, 0] + cos * total[:, 1]
             tau[:, iv + 2] = (r[..., 0] * f[..., 1] - r[..., 1] * f[..., 0]).sum(axis=1)
@@ -425,7 +410,7 @@ def _generalized_point_forces(
     r_y = point[1][None] - origin[1][:, None]
     moment = r_x * force[1] - r_y * force[0]
     moment *= carries[:, :, None]
-    tau[:, [model.joints[j].idx_v for j in joints]] = moment.sum(axis=1).T
+    tau[:, chain.idx_v[joints]] = moment.sum(axis=1).T
     return tau
 
 
@@ -482,8 +467,8 @@ def compute_stride_kinematics(
             f" periodic=True or left_foot='shifted_right'; got cycle_pct from {cycle[0]:g}"
             f" to {cycle[-1]:g}; pass periodic=False, left_foot='model'"
         )
-    model = body.model
-    frames = _compute_joint_motion(model, trajectory.q, trajectory.v)
+    model, chain = body.model, _sagittal_chain(body)
+    frames = _compute_joint_motion(chain, trajectory.q, trajectory.v)
     # One C++ call over all samples; a single thread, as the samples are few.
     tau_free = np.empty((model.nv, trajectory.n_samples))
     q_columns, v_columns, a_columns = (
@@ -493,10 +478,10 @@ def compute_stride_kinematics(
     tau_free = tau_free.T
     origin, pitch, velocity, omega = {}, {}, {}, {}
     for side in FOOT_SIDES:
-        position, rotation, linear, angular = frames[body.joint_id(f"{side}_ankle")]
+        position, rotation, linear, angular = frames[chain.joint_ids[f"{side}_ankle"]]
         origin[side], pitch[side] = _xy(position), np.angle(rotation)
         velocity[side], omega[side] = _xy(linear), angular
-    joint_origin = {name: _xy(frames[body.joint_id(name)][0]) for name in JOINT_NAMES}
+    joint_origin = {name: _xy(frames[chain.joint_ids[name]][0]) for name in JOINT_NAMES}
     root_origin, root_rotation = frames[_ROOT_JOINT_ID][:2]
     root_origin, root_pitch = _xy(root_origin), np.angle(root_rotation)
     # One unwrap for the three angles (it works column by column).
@@ -510,12 +495,7 @@ def compute_stride_kinematics(
         contact["left"] = _shift_motion(applied["right"])
     if periodic:
         contact = {side: _extend_motion(m) for side, m in contact.items()}
-    local = np.array(
-        [model.frames[f].placement.translation[:2] for f in body.contact_frame_ids["right"]]
-    )
-    local_left = np.array(
-        [model.frames[f].placement.translation[:2] for f in body.contact_frame_ids["left"]]
-    )
+    local, local_left = chain.contact_points_m["right"], chain.contact_points_m["left"]
     # np.allclose(local, local_left, atol=1e-12) without its overhead.
     if not (np.abs(local - local_left) <= 1e-12 + 1e-5 * np.abs(local_left)).all():
         raise InputError("the left and right sole points differ in the sagittal plane")
@@ -688,7 +668,7 @@ def inverse_dynamics(
     offsets = _sole_offsets(sole_offsets_m)
     kin = compute_stride_kinematics(body, trajectory, left_foot=left_foot, periodic=periodic)
     n = kin.n_samples
-    model = body.model
+    model, chain = body.model, body.planar_chain
     local = kin.sole_points_m + offsets
     contact_forces = None
     if contact is not None:
@@ -711,7 +691,7 @@ def inverse_dynamics(
         point_position = np.concatenate(
             [kin.applied_motion[s].points(local)[0] for s in FOOT_SIDES], axis=1
         )
-        frame_ids = [*body.contact_frame_ids["right"], *body.contact_frame_ids["left"]]
+        carriers = [*chain.contact_joint_ids["right"], *chain.contact_joint_ids["left"]]
         ground_y = contact.ground_height_m
     elif measured_grf is not None:
         source = "measured_grf"
@@ -720,27 +700,22 @@ def inverse_dynamics(
         unloaded = np.isnan(at)
         point_force = np.where(unloaded, 0.0, np.stack([force["right"], force["left"]], axis=1))
         point_position = np.where(unloaded, 0.0, at)
-        frame_ids = [body.frame_id("right_foot"), body.frame_id("left_foot")]
+        carriers = [model.frames[body.frame_id(f"{s}_foot")].parentJoint for s in FOOT_SIDES]
         ground_y = 0.0
     else:
         source = "none"
         point_force = np.zeros((n, 0, 2))
         point_position = np.zeros((n, 0, 2))
-        frame_ids = []
+        carriers = []
         ground_y = 0.0
 
     origins = {_ROOT_JOINT_ID: kin.root_origin_m}
-    origins.update({body.joint_id(name): kin.joint_origin_m[name] for name in JOINT_NAMES})
+    origins.update({chain.joint_ids[name]: kin.joint_origin_m[name] for name in JOINT_NAMES})
     # τ = RNEA(q, v, a) − Jᵀf: the same as pin.rnea with the forces as fext (tested).
     tau = kin.tau_free - _generalized_point_forces(
-        model,
-        origins,
-        kin.root_pitch_rad,
-        [model.frames[f].parentJoint for f in frame_ids],
-        point_position,
-        point_force,
+        chain, model.nv, origins, kin.root_pitch_rad, carriers, point_position, point_force
     )
-    n_points = len(frame_ids)
+    n_points = len(carriers)
 
     per_side = n_points // 2 if n_points else 0
     grf, cop = {}, {}
@@ -755,8 +730,9 @@ def inverse_dynamics(
         grf[side] = total
         with np.errstate(divide="ignore", invalid="ignore"):
             cop[side] = np.where(total[:, 1] > 0.0, moment / total[:, 1], np.nan)
-    torque = {name: tau[:, body.v_index(name)] for name in JOINT_NAMES}
-    power = {name: torque[name] * trajectory.v[:, body.v_index(name)] for name in JOINT_NAMES}
+    index = {name: int(chain.idx_v[chain.joint_ids[name]]) for name in JOINT_NAMES}
+    torque = {name: tau[:, index[name]] for name in JOINT_NAMES}
+    power = {name: torque[name] * trajectory.v[:, index[name]] for name in JOINT_NAMES}
     root_force, root_moment = _root_to_world(tau[:, :3], kin.root_pitch_rad)
     return InverseDynamicsResult(
         time_s=kin.time_s,

@@ -20,6 +20,7 @@ Bases:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -35,6 +36,7 @@ __all__ = [
     "GRAVITY_M_S2",
     "OUT_OF_PLANE_JOINTS",
     "BodyModel",
+    "PlanarChain",
     "load_model",
 ]
 
@@ -47,6 +49,74 @@ OUT_OF_PLANE_JOINTS = tuple(
     for name in ("hip_adduction", "hip_rotation", "ankle_inversion")
 )
 _REQUIRED_LINKS = ("pelvis", *(f"{s}_{seg}" for s in SIDES for seg in ("thigh", "shank", "foot")))
+
+
+@dataclass(frozen=True, eq=False)
+class PlanarChain:
+    """The structure of a sagittal model as arrays, read from Pinocchio once.
+
+    What batched planar kinematics over a trajectory needs (``humanbody.inverse``): asking
+    ``pin.Model`` for a joint's placement, index or parent costs ≈ 1 µs a time from Python,
+    more than the kinematics of a whole stride's worth of samples of that joint. The chain
+    is a planar root (joint 1) followed by revolute joints about Z whose placements rotate
+    about Z only, parents before children (Pinocchio's order).
+
+    Attributes:
+        parents: (njoints,) ``model.parents``.
+        idx_q: (njoints,) each joint's first index in q (0 for the universe).
+        idx_v: (njoints,) each joint's first index in v (0 for the universe).
+        offset_m: (njoints, 2) each joint placement's translation (x, y) in its parent's
+            frame [m].
+        turn: (njoints, 2) each joint placement's rotation about Z as (cos, sin).
+        joint_ids: Joint name → id.
+        contact_joint_ids: ``"right"``/``"left"`` → the joint carrying each contact frame.
+        contact_points_m: ``"right"``/``"left"`` → (x, y) of each contact frame (heel →
+            toe) in its joint's frame [m], (4, 2).
+    """
+
+    parents: np.ndarray
+    idx_q: np.ndarray
+    idx_v: np.ndarray
+    offset_m: np.ndarray
+    turn: np.ndarray
+    joint_ids: dict
+    contact_joint_ids: dict
+    contact_points_m: dict
+
+    @classmethod
+    def of(cls, model: pin.Model, contact_frame_ids: dict) -> PlanarChain:
+        """Read the chain of ``model``.
+
+        Raises:
+            ModelError: The model is not a planar root with revolute-Z joints.
+        """
+        kinds = [model.joints[j].shortname() for j in range(1, model.njoints)]
+        if not kinds or kinds[0] != "JointModelPlanar" or set(kinds[1:]) - {"JointModelRZ"}:
+            raise ModelError(
+                f"a planar chain needs a planar root then revolute-Z joints, got {kinds}"
+            )
+        for j in range(1, model.njoints):
+            rotation = model.jointPlacements[j].rotation
+            if rotation[2, 2] != 1.0 or rotation[:2, 2].any() or rotation[2, :2].any():
+                raise ModelError(
+                    f"joint {model.names[j]!r} has a placement that does not rotate about Z only"
+                )
+        joints = range(model.njoints)
+        frames = {side: [model.frames[f] for f in ids] for side, ids in contact_frame_ids.items()}
+        return cls(
+            parents=np.array(model.parents, dtype=np.int64),
+            idx_q=np.array([model.joints[j].idx_q if j else 0 for j in joints], dtype=np.int64),
+            idx_v=np.array([model.joints[j].idx_v if j else 0 for j in joints], dtype=np.int64),
+            offset_m=np.array([model.jointPlacements[j].translation[:2] for j in joints]),
+            turn=np.array([model.jointPlacements[j].rotation[:2, 0] for j in joints]),
+            joint_ids={model.names[j]: j for j in joints},
+            contact_joint_ids={
+                s: tuple(int(f.parentJoint) for f in fs) for s, fs in frames.items()
+            },
+            contact_points_m={
+                s: np.array([f.placement.translation[:2] for f in fs]) for s, fs in frames.items()
+            },
+        )
 
 
 @dataclass(frozen=True)
@@ -109,6 +179,15 @@ class BodyModel:
     def neutral(self) -> np.ndarray:
         """The neutral configuration: pelvis at the origin, upright, all joints 0."""
         return pin.neutral(self.model)
+
+    @functools.cached_property
+    def planar_chain(self) -> PlanarChain:
+        """The model's structure as arrays (:class:`PlanarChain`), read on first use.
+
+        Raises:
+            ModelError: The model is not a planar chain (a free-flyer or fixed base).
+        """
+        return PlanarChain.of(self.model, self.contact_frame_ids)
 
 
 def _read_urdf(path_or_subject: str | Path | Subject, upper_body: bool) -> str:
