@@ -1,16 +1,28 @@
-"""Compiled kernels of the simulation's hot loop (Numba).
+"""Compiled kernels of the hot loops (Numba).
 
-From Python a simulation step costs the number of interpreted operations and calls into
-C++, not the arithmetic (``docs/performance.md``): the 8 sole points' contact law is a few
-hundred float operations, ≈ 3 µs as Python scalars, against ≈ 1 µs for one call of a
-compiled kernel with its 16 arguments. The kernel here is the planar-feet law of
-:mod:`humanbody.contact` written as a plain loop over arrays and compiled by Numba
-(``nopython`` mode, no fast-math): its operations, their order and their rounding are the
-Python reference's, so both give the same forces to the last bit
-(``tests/test_kernels.py``). Compiled code is cached next to this module (or in Numba's
-user cache where that is read-only): only the first run on a machine compiles (≈ 1 s);
-later processes load it (≈ 0.3 s) when the kernel is first asked for, so that
-``import humanbody`` and the command line's ``--help`` stay quick.
+From Python the cost of a simulation step or of a stride's inverse dynamics is the number
+of interpreted operations and of calls into C++ and numpy, not the arithmetic
+(``docs/performance.md``): the 8 sole points' contact law is a few hundred float
+operations, ≈ 3 µs as Python scalars against ≈ 1 µs for one call of a compiled kernel
+with its 16 arguments. The kernels here are plain loops over arrays compiled by Numba
+(``nopython`` mode, no fast-math, so no reassociation and no fused multiply-adds):
+
+* :func:`planar_feet_contact`: the contact law at the points of rigid planar feet, one
+  simulation step (:mod:`humanbody.forward`); its operations, in their order, are those
+  of its Python reference ``humanbody.contact._make_planar_feet_law``, so the two give
+  the same forces to the last bit (``tests/test_kernels.py``).
+* :func:`slipping_anchor`: the friction-limited anchor over a sampled trajectory, which
+  is sequential in time (:func:`humanbody.contact.compute_contact_forces`); bit for bit
+  the per-step law's (``tests/test_contact.py``).
+* :func:`planar_chain_motion`: the world motion of every joint of a planar chain over a
+  trajectory (:mod:`humanbody.inverse`), checked against Pinocchio's forward kinematics.
+* :func:`planar_tree_contact`: kinematics, contact law and Jᵀf of N rollouts at once
+  (:mod:`humanbody.batch`), checked against N runs of ``simulate``.
+
+Compiled code is cached next to this module (or in Numba's user cache where that is
+read-only): only the first run on a machine compiles (≈ 1 s a kernel); later processes
+load a kernel (≈ 0.1–0.3 s) when it is first asked for, so that ``import humanbody`` and
+the command line's ``--help`` stay quick.
 """
 
 from __future__ import annotations
@@ -18,7 +30,14 @@ from __future__ import annotations
 import functools
 import math
 
-__all__ = ["planar_chain_motion", "planar_feet_contact", "slipping_anchor"]
+import numpy as np
+
+__all__ = [
+    "planar_chain_motion",
+    "planar_feet_contact",
+    "planar_tree_contact",
+    "slipping_anchor",
+]
 
 
 def _planar_feet_contact(
@@ -194,6 +213,98 @@ def _planar_chain_motion(
             omega_rad_s[s, j] = w + v[s, idx_v[j]]
 
 
+def _planar_tree_contact(
+    q, v, tau, parents, idx_q, idx_v, offset_m, point_joint, point_offset_m,
+    K_x_N_per_m, K_y_N_per_m, D_x_Ns_per_m, D_y_Ns_per_m, ground_height_m, clamp_adhesion,
+    friction, friction_coefficient, anchors_x_m, in_contact, f_x_N, f_y_N,
+):  # fmt: skip
+    """Contact forces of N rollouts of a planar tree and their generalized forces Jᵀf.
+
+    Per rollout (column n of every (k, N) array): forward kinematics of the planar root
+    (joint 1) and the revolute-Z joints 2… (parents before children, placements without
+    rotation), the sole points' world positions and velocities, the law of
+    ``humanbody.contact.step_contact_forces`` (the rules of ``_make_step_law``), and
+    τ += Jᵀf without a Jacobian: a revolute joint k gets Σᵢ ((pᵢ − o_k) × fᵢ)_z over the
+    points i it carries, the root Rᵀ·Σfᵢ (its linear velocity is in its own frame) and
+    the moment about its origin (Featherstone, *Rigid Body Dynamics Algorithms*, 2008,
+    §2.9: a joint's generalized force is the wrench transmitted across it projected on
+    its motion).
+
+    Args:
+        q: (nq, N) configurations; v: (nv, N) velocities.
+        tau: (nv, N) joint torques, to which the contact's generalized forces are added.
+        parents, idx_q, idx_v: (njoints,) Pinocchio's ``model.parents`` and indices.
+        offset_m: (njoints, 2) each joint placement's translation (x, y) [m].
+        point_joint: (n_points,) the joint carrying each point.
+        point_offset_m: (n_points, 2) each point's (x, y) in its joint's frame [m].
+        K_x_N_per_m … friction_coefficient: (N,) each rollout's contact constants
+            (``friction`` False where μ is None; ``friction_coefficient`` then unread).
+        anchors_x_m, in_contact: (n_points, N) contact memory, updated in place.
+        f_x_N, f_y_N: (n_points, N) outputs: world force on each point [N].
+    """
+    n_joints, n_points = parents.shape[0], point_joint.shape[0]
+    ox, oy = np.empty(n_joints), np.empty(n_joints)  # joint origins
+    vx, vy = np.empty(n_joints), np.empty(n_joints)  # their velocities
+    rc, rs = np.empty(n_joints), np.empty(n_joints)  # rotations (cos, sin)
+    w = np.empty(n_joints)  # angular velocities
+    iq, iv = idx_q[1], idx_v[1]
+    for n in range(q.shape[1]):
+        k_x, k_y, d_x, d_y = K_x_N_per_m[n], K_y_N_per_m[n], D_x_Ns_per_m[n], D_y_Ns_per_m[n]
+        y_g, clamp, mu = ground_height_m[n], clamp_adhesion[n], friction_coefficient[n]
+        c, s = q[iq + 2, n], q[iq + 3, n]
+        rc[1], rs[1] = c, s
+        ox[1], oy[1] = offset_m[1, 0] + q[iq, n], offset_m[1, 1] + q[iq + 1, n]
+        vx[1] = c * v[iv, n] - s * v[iv + 1, n]
+        vy[1] = s * v[iv, n] + c * v[iv + 1, n]
+        w[1] = v[iv + 2, n]
+        for j in range(2, n_joints):
+            p = parents[j]
+            dx = rc[p] * offset_m[j, 0] - rs[p] * offset_m[j, 1]
+            dy = rs[p] * offset_m[j, 0] + rc[p] * offset_m[j, 1]
+            ox[j], oy[j] = ox[p] + dx, oy[p] + dy
+            vx[j], vy[j] = vx[p] - w[p] * dy, vy[p] + w[p] * dx
+            cq, sq = math.cos(q[idx_q[j], n]), math.sin(q[idx_q[j], n])
+            rc[j], rs[j] = rc[p] * cq - rs[p] * sq, rs[p] * cq + rc[p] * sq
+            w[j] = w[p] + v[idx_v[j], n]
+        fx_sum = fy_sum = root_moment = 0.0
+        for i in range(n_points):
+            f_x_N[i, n] = f_y_N[i, n] = 0.0
+            j = point_joint[i]
+            dx = rc[j] * point_offset_m[i, 0] - rs[j] * point_offset_m[i, 1]
+            dy = rs[j] * point_offset_m[i, 0] + rc[j] * point_offset_m[i, 1]
+            x, y = ox[j] + dx, oy[j] + dy
+            if not y < y_g:  # above the ground (or NaN)
+                anchors_x_m[i, n] = 0.0
+                in_contact[i, n] = False
+                continue
+            if not in_contact[i, n]:  # touchdown
+                anchors_x_m[i, n] = x
+                in_contact[i, n] = True
+            f_y = -k_y * (y - y_g) - d_y * (vy[j] + w[j] * dx)
+            unloaded = f_y < 0.0
+            if clamp and unloaded:
+                f_y = 0.0
+            f_x = -k_x * (x - anchors_x_m[i, n]) - d_x * (vx[j] - w[j] * dy)
+            if friction[n]:
+                limit = mu * max(f_y, 0.0)
+                if abs(f_x) > limit:
+                    f_x = math.copysign(limit, f_x)
+                    anchors_x_m[i, n] = x + f_x / k_x
+            elif clamp and unloaded:
+                f_x = 0.0
+            f_x_N[i, n], f_y_N[i, n] = f_x, f_y
+            # Jᵀf: every joint up the chain, then the root.
+            while j > 1:
+                tau[idx_v[j], n] += (x - ox[j]) * f_y - (y - oy[j]) * f_x
+                j = parents[j]
+            fx_sum += f_x
+            fy_sum += f_y
+            root_moment += (x - ox[1]) * f_y - (y - oy[1]) * f_x
+        tau[iv, n] += c * fx_sum + s * fy_sum
+        tau[iv + 1, n] += -s * fx_sum + c * fy_sum
+        tau[iv + 2, n] += root_moment
+
+
 def _signature(*arguments: str) -> str:
     """A Numba signature of arrays of any layout (so that Pinocchio's strided views and
     fresh arrays share one compiled version, loaded from the cache when first asked for)."""
@@ -210,6 +321,12 @@ _SIGNATURES = {
     ),
     _slipping_anchor: _signature(
         *[_ARRAY_2D] * 3, _FLAGS_2D, "float64", _ARRAY_2D, _ARRAY_2D, _FLAGS_2D
+    ),
+    _planar_tree_contact: _signature(
+        *(_ARRAY_2D, _ARRAY_2D, _ARRAY_2D, _INDICES, _INDICES, _INDICES, _ARRAY_2D),
+        *(_INDICES, _ARRAY_2D),  # point_joint, point_offset_m
+        *([_ARRAY_1D] * 5 + ["boolean[:]", "boolean[:]", _ARRAY_1D]),  # the constants
+        *(_ARRAY_2D, _FLAGS_2D, _ARRAY_2D, _ARRAY_2D),  # anchors … f_y_N
     ),
     _planar_chain_motion: _signature(
         *(_ARRAY_2D, _ARRAY_2D, _INDICES, _INDICES, _INDICES, _ARRAY_2D, _ARRAY_2D),
@@ -233,6 +350,11 @@ def planar_feet_contact():
 def slipping_anchor():
     """The compiled :func:`_slipping_anchor` (compiled, or loaded, on first call)."""
     return _compiled(_slipping_anchor)
+
+
+def planar_tree_contact():
+    """The compiled :func:`_planar_tree_contact` (compiled, or loaded, on first call)."""
+    return _compiled(_planar_tree_contact)
 
 
 def planar_chain_motion():

@@ -21,21 +21,14 @@ How a step is computed, for the N states at once, every state quantity a (k, N) 
   τ_k = Σᵢ ((pᵢ − o_k) × fᵢ)_z over the points i it carries, and the planar root
   (x, y, θ) Rᵀ·Σfᵢ (its velocity is in the pelvis frame) and the moment about its
   origin (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, §2.9: a joint's
-  generalized force is the wrench transmitted across it projected on its motion). In
-  complex numbers (f = fₓ + i·f_y, r × f = Im(conj(r)·f)) with positions relative to the
-  root origin: τ_k = M_k − Im(conj(o_k)·F_k), (F_k, M_k) the force and moment about the
-  root origin summed over k's subtree. Measured alternatives, per state at N = 256:
-  per-state ``computeJointJacobians`` and 8 ``getFrameJacobian`` ≈ 15 µs; the
-  single-step Python path (kinematics, contact, ``pin.aba`` with ``fext``) ≈ 8.5 µs; this
-  ≈ 0.55 µs on top of ABA's 1.65 µs.
-* **Kinematics in numpy**, the frame rotations as unit complex numbers e^{iφ}: every
-  joint and contact point is an offset p in its parent joint's frame, displaced by
-  d = e^{iφ}·p and moving at ω × d = i·ω·d; positions and velocities are sums along the
-  chains. Chain sums (and subtree sums for Jᵀf) go level by level with slices of the
-  rows, not with matrix products, which OpenBLAS threads past a size and which then
-  fight ``abaInParallel``'s threads for the cores (measured: 5 ms instead of 80 µs).
-* **Contact law vectorised** over rollouts and points, with the rules and the
-  arithmetic of :func:`humanbody.contact.step_contact_forces`.
+  generalized force is the wrench transmitted across it projected on its motion).
+* **Kinematics, contact law and Jᵀf compiled**, one pass over the rollouts
+  (:func:`humanbody._kernels.planar_tree_contact`): per rollout the joints' world poses
+  and velocities down the tree, the sole points', the law of
+  :func:`humanbody.contact.step_contact_forces` and the sums up the chains. Measured per
+  state at N = 256 on the benchmark machine (``docs/performance.md``): ABA ≈ 1.7 µs,
+  this pass ≈ 0.16 µs, where the same steps as ≈ 60 numpy calls on (k, N) rows cost
+  ≈ 0.8 µs and per-state ``computeJointJacobians`` with 8 ``getFrameJacobian`` ≈ 15 µs.
 * **Integration** v ← v + a·h, q ← q ⊕ v·h with ``pin.integrate``'s arithmetic,
   operation for operation: q + v·h on a revolute joint, Pinocchio's SE(2) exponential
   (``SpecialEuclideanOperationTpl<2>::integrate``) on the planar root.
@@ -59,6 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from . import _kernels
 from ._validate import finite_array, positive_float
 from .contact import ContactParams
 from .exceptions import InputError, SimulationError
@@ -235,53 +229,21 @@ class BatchResult:
 
 
 @dataclass(frozen=True)
-class _Level:
-    """Items at one depth of the tree and their parent items one level up.
-
-    ``items`` is a slice (items are stored breadth first); ``parents`` indexes the items
-    (a slice when they follow one another). ``groups`` = (parent slice, children per
-    parent) when every parent has the same number of consecutive children, which lets
-    child sums be a reshape and a sum; ``None`` falls back on ``np.add.at``.
-    """
-
-    items: slice
-    parents: slice | np.ndarray
-    groups: tuple[slice, int] | None
-
-
-@dataclass(frozen=True)
 class _PlanarTree:
-    """A planar-root body with revolute-Z joints and contact points, as index tables.
+    """A planar-root body with revolute-Z joints and contact points, as the arrays of
+    :func:`humanbody._kernels.planar_tree_contact` (points in the geometry's order)."""
 
-    *Items* are the revolute joints and the contact points, stored breadth first from
-    the root, each an offset (x + i·y) [m] in its parent frame: frame 0 the root, frame
-    1 + r the r-th revolute joint item. Chain sums (forward: positions and velocities)
-    and subtree sums (backward: Jᵀf) go level by level with slices and gathers of rows
-    of (k, N) arrays, not with matrix products: OpenBLAS threads its products past a
-    size and then fights ``abaInParallel``'s threads for the cores.
-    """
-
-    joint_q: slice | np.ndarray  # q row of each revolute joint item, in item order
-    joint_v: slice | np.ndarray  # v row
-    joint_items: slice | np.ndarray  # item index of each revolute joint
-    point_items: slice | np.ndarray  # item index of each contact point, breadth first
-    to_geometry: np.ndarray  # breadth-first rows in geometry order: geo = bfs[to_geometry]
-    from_geometry: np.ndarray  # the inverse: bfs = geo[from_geometry]
-    joint_levels: tuple[_Level, ...]  # the tree of joints alone (indices into joints)
-    joint_top: slice  # the joints on the root
-    item_levels: tuple[_Level, ...]  # depth >= 1 levels of all items
-    points_on_joints: _Level | None  # points (breadth first) → their joints (ranks)
-    points_on_root: np.ndarray  # points (breadth first) on the root itself
-    item_frame: np.ndarray  # (n_items,) parent frame of each item
-    item_offset: np.ndarray  # (n_items, 1) complex offset in the parent frame [m]
-    root_offset: complex  # the root joint's placement x + i·y [m]
-    n_items: int
-    n_points: int
+    parents: np.ndarray  # (njoints,) model.parents
+    idx_q: np.ndarray  # (njoints,) first index in q of each joint
+    idx_v: np.ndarray  # (njoints,) first index in v
+    offset_m: np.ndarray  # (njoints, 2) joint placement translations (x, y)
+    point_joint: np.ndarray  # (n_points,) joint carrying each point
+    point_offset_m: np.ndarray  # (n_points, 2) point (x, y) in its joint's frame
 
     @property
-    def n_joints(self) -> int:
-        """Number of revolute joints (the items that are not points)."""
-        return self.item_frame.size - self.n_points
+    def n_points(self) -> int:
+        """Number of contact points."""
+        return int(self.point_joint.shape[0])
 
 
 def _index(values: list[int]) -> slice | np.ndarray:
@@ -290,27 +252,6 @@ def _index(values: list[int]) -> slice | np.ndarray:
     if array.size and np.array_equal(array, np.arange(array[0], array[0] + array.size)):
         return slice(int(array[0]), int(array[0]) + array.size)
     return array
-
-
-def _level(items: slice | np.ndarray, parents: list[int]) -> _Level:
-    """The level of ``items`` (children) with their ``parents``, grouped when regular."""
-    distinct = sorted(set(parents))
-    per = len(parents) // len(distinct)
-    regular = distinct == list(range(distinct[0], distinct[-1] + 1)) and parents == [
-        p for p in distinct for _ in range(per)
-    ]
-    groups = (slice(distinct[0], distinct[-1] + 1), per) if regular else None
-    return _Level(items=items, parents=_index(parents), groups=groups)
-
-
-def _levels(parent: list[int], depth: list[int]) -> tuple[slice, tuple[_Level, ...]]:
-    """Depth-0 slice and the deeper levels of a breadth-first list of nodes."""
-    levels = []
-    for level in range(1, max(depth, default=0) + 1):
-        members = [k for k, d in enumerate(depth) if d == level]
-        items = slice(members[0], members[-1] + 1)
-        levels.append(_level(items, [parent[k] for k in members]))
-    return slice(0, depth.count(0)), tuple(levels)
 
 
 def _planar_tree(body_model: BodyModel) -> _PlanarTree:
@@ -325,7 +266,7 @@ def _planar_tree(body_model: BodyModel) -> _PlanarTree:
         )
     if any(model.joints[j].shortname() == "JointModelPlanar" for j in range(2, model.njoints)):
         raise InputError("simulate_batch needs exactly one planar joint, the root")
-    # Joint angles add up along a chain only when no placement turns the frames.
+    # The kernel composes the frames' rotations from the joint angles alone.
     turned = [
         str(model.names[j])
         for j in range(1, model.njoints)
@@ -335,105 +276,16 @@ def _planar_tree(body_model: BodyModel) -> _PlanarTree:
         raise InputError(
             f"simulate_batch needs joint placements without rotation; these have one: {turned}"
         )
-    point_joint = [int(model.frames[fid].parentJoint) for fid in geometry.frame_ids]
-    # Breadth first from the root joint (1): per node (kind, Pinocchio id, parent node).
-    nodes: list[tuple[str, int, int]] = []
-    depth: list[int] = []
-    frontier = [(1, -1, -1)]  # (joint id, its node, depth of its children - 1)
-    while frontier:
-        following = []
-        for joint, node, level in frontier:
-            for child in range(2, model.njoints):
-                if model.parents[child] == joint:
-                    nodes.append(("joint", child, node))
-                    depth.append(level + 1)
-                    following.append((child, len(nodes) - 1, level + 1))
-            for i, pj in enumerate(point_joint):
-                if pj == joint:
-                    nodes.append(("point", i, node))
-                    depth.append(level + 1)
-        frontier = following
-    joint_nodes = [k for k, (kind, _, _) in enumerate(nodes) if kind == "joint"]
-    point_nodes = [k for k, (kind, _, _) in enumerate(nodes) if kind == "point"]
-    point_rank = {nodes[k][1]: r for r, k in enumerate(point_nodes)}  # geometry → rank
-    frame_of = {node: 1 + r for r, node in enumerate(joint_nodes)}  # node → frame
-    joint_rank = {node: r for r, node in enumerate(joint_nodes)}
-    joint_parent = [joint_rank.get(nodes[k][2], -1) for k in joint_nodes]
-    joint_depth = [depth[k] for k in joint_nodes]
-    offsets = [
-        model.jointPlacements[ident].translation
-        if kind == "joint"
-        else model.frames[geometry.frame_ids[ident]].placement.translation
-        for kind, ident, _ in nodes
-    ]
-    root = model.jointPlacements[1].translation
-    _, item_levels = _levels([p for _, _, p in nodes], depth)
-    joint_top, joint_levels = _levels(joint_parent, joint_depth)
-    point_parent = [joint_rank.get(nodes[k][2], -1) for k in point_nodes]
-    on_joints = [r for r, parent in enumerate(point_parent) if parent >= 0]
-    # The points → joints step: one more level, its children in the points' own array.
-    points_on_joints = (
-        _level(_index(on_joints), [point_parent[r] for r in on_joints]) if on_joints else None
-    )
+    joints = range(model.njoints)
+    frames = [model.frames[f] for f in geometry.frame_ids]
     return _PlanarTree(
-        joint_q=_index([model.joints[nodes[k][1]].idx_q for k in joint_nodes]),
-        joint_v=_index([model.joints[nodes[k][1]].idx_v for k in joint_nodes]),
-        joint_items=_index(joint_nodes),
-        point_items=_index(point_nodes),
-        to_geometry=np.array([point_rank[i] for i in range(len(point_nodes))], dtype=int),
-        from_geometry=np.array([nodes[k][1] for k in point_nodes], dtype=int),
-        joint_levels=joint_levels,
-        joint_top=joint_top,
-        item_levels=item_levels,
-        points_on_joints=points_on_joints,
-        points_on_root=np.array(
-            [r for r, parent in enumerate(point_parent) if parent < 0], dtype=int
-        ),
-        item_frame=np.array([frame_of.get(p, 0) for _, _, p in nodes], dtype=int),
-        item_offset=np.array([complex(o[0], o[1]) for o in offsets])[:, None],
-        root_offset=complex(root[0], root[1]),
-        n_items=len(nodes),
-        n_points=len(point_nodes),
+        parents=np.array(model.parents, dtype=np.int64),
+        idx_q=np.array([model.joints[j].idx_q if j else 0 for j in joints], dtype=np.int64),
+        idx_v=np.array([model.joints[j].idx_v if j else 0 for j in joints], dtype=np.int64),
+        offset_m=np.array([model.jointPlacements[j].translation[:2] for j in joints]),
+        point_joint=np.array([f.parentJoint for f in frames], dtype=np.int64),
+        point_offset_m=np.array([f.placement.translation[:2] for f in frames]).reshape(-1, 2),
     )
-
-
-def _down_the_chains(values: np.ndarray, levels: tuple[_Level, ...]) -> None:
-    """Each node += its parent, level by level: sums along every chain, in place.
-
-    ``values`` is (..., n_nodes, N): the node axis second to last.
-    """
-    for level in levels:
-        children = values[..., level.items, :]
-        if level.groups is None:
-            children += values[..., level.parents, :]
-        else:
-            # Broadcast each parent over its children: no gathered copy of the parents.
-            parents, per = level.groups
-            if per == 1:
-                children += values[..., parents, :]
-            else:
-                shape = (*children.shape[:-2], -1, per, children.shape[-1])
-                children.reshape(shape)[...] += values[..., parents, None, :]
-
-
-def _add_to_parents(values: np.ndarray, children: np.ndarray, level: _Level) -> None:
-    """``values[parent] += child`` for every child of ``level``, in place."""
-    if level.groups is None:
-        parents = np.arange(values.shape[-2])[level.parents]
-        for child, parent in enumerate(parents.tolist()):
-            values[..., parent, :] += children[..., child, :]
-        return
-    parents, per = level.groups
-    if per > 1:
-        shape = (*children.shape[:-2], -1, per, children.shape[-1])
-        children = children.reshape(shape).sum(axis=-2)
-    values[..., parents, :] += children
-
-
-def _up_the_subtrees(values: np.ndarray, levels: tuple[_Level, ...]) -> None:
-    """Each node += its children, deepest level first: subtree sums, in place."""
-    for level in reversed(levels):
-        _add_to_parents(values, values[..., level.items, :], level)
 
 
 # --- contact constants per rollout -------------------------------------------------------
@@ -441,25 +293,36 @@ def _up_the_subtrees(values: np.ndarray, levels: tuple[_Level, ...]) -> None:
 
 @dataclass(frozen=True)
 class _BatchContact:
-    """Contact constants as floats (shared) or (1, N) rows (one value per rollout)."""
+    """Each rollout's contact constants, (N,) arrays (the kernel's arguments, in order)."""
 
-    neg_k_x: float | np.ndarray
-    neg_k_y: float | np.ndarray
-    k_x: float | np.ndarray
-    d_x: float | np.ndarray
-    d_y: float | np.ndarray
-    y_g: float | np.ndarray
-    clamp: bool | np.ndarray
-    mu: float | np.ndarray | None  # NaN where a rollout has none; None when none has
-    mu_missing: bool | np.ndarray  # rollouts without friction (the clamp zeroes F_x)
-    ground_at_zero: bool  # every rollout's ground at y = 0
+    K_x_N_per_m: np.ndarray
+    K_y_N_per_m: np.ndarray
+    D_x_Ns_per_m: np.ndarray
+    D_y_Ns_per_m: np.ndarray
+    ground_height_m: np.ndarray
+    clamp_adhesion: np.ndarray
+    friction: np.ndarray  # False where μ is None
+    friction_coefficient: np.ndarray  # 0 where μ is None (unread)
+
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The constants in the kernel's order."""
+        return (
+            self.K_x_N_per_m,
+            self.K_y_N_per_m,
+            self.D_x_Ns_per_m,
+            self.D_y_Ns_per_m,
+            self.ground_height_m,
+            self.clamp_adhesion,
+            self.friction,
+            self.friction_coefficient,
+        )
 
 
 def _batch_contact(contact: object, n_rollouts: int) -> _BatchContact | None:
     if contact is None:
         return None
     if isinstance(contact, ContactParams):
-        params = [contact]
+        params = [contact] * n_rollouts
     elif isinstance(contact, Sequence) and not isinstance(contact, str):
         params = list(contact)
         if len(params) != n_rollouts or not all(isinstance(p, ContactParams) for p in params):
@@ -477,26 +340,16 @@ def _batch_contact(contact: object, n_rollouts: int) -> _BatchContact | None:
             "contact.vertical_exponent must be 1 (the paper's linear spring) in simulate_batch;"
             " simulate() runs the power-law spring"
         )
-
-    def row(values: list, dtype: type = float):
-        if len(set(values)) == 1:
-            return values[0]
-        return np.array(values, dtype=dtype)[None, :]
-
     mus = [p.friction_coefficient for p in params]
     return _BatchContact(
-        neg_k_x=row([-p.K_x_N_per_m for p in params]),
-        neg_k_y=row([-p.K_y_N_per_m for p in params]),
-        k_x=row([p.K_x_N_per_m for p in params]),
-        d_x=row([p.D_x_Ns_per_m for p in params]),
-        d_y=row([p.D_y_Ns_per_m for p in params]),
-        y_g=row([p.ground_height_m for p in params]),
-        clamp=row([p.clamp_adhesion for p in params], bool),
-        mu=None
-        if all(m is None for m in mus)
-        else row([math.nan if m is None else float(m) for m in mus]),
-        mu_missing=row([m is None for m in mus], bool),
-        ground_at_zero=all(p.ground_height_m == 0.0 for p in params),
+        K_x_N_per_m=np.array([p.K_x_N_per_m for p in params]),
+        K_y_N_per_m=np.array([p.K_y_N_per_m for p in params]),
+        D_x_Ns_per_m=np.array([p.D_x_Ns_per_m for p in params]),
+        D_y_Ns_per_m=np.array([p.D_y_Ns_per_m for p in params]),
+        ground_height_m=np.array([p.ground_height_m for p in params]),
+        clamp_adhesion=np.array([p.clamp_adhesion for p in params], dtype=bool),
+        friction=np.array([m is not None for m in mus], dtype=bool),
+        friction_coefficient=np.array([0.0 if m is None else float(m) for m in mus]),
     )
 
 
@@ -506,39 +359,6 @@ class _PointState:
 
     anchor_x_m: np.ndarray
     in_contact: np.ndarray
-
-
-def _contact_law(x, y, vx, vy, c: _BatchContact, state: _PointState):
-    """(F_x, F_y) on every point of every rollout, (n_points, N); updates ``state``.
-
-    The rules and arithmetic of :func:`humanbody.contact.step_contact_forces`, per element
-    (booleans compare as 0 < 1: ``a > b`` is ``a and not b``).
-    """
-    inside = y < c.y_g
-    anchor = np.where(inside > state.in_contact, x, state.anchor_x_m)  # touchdown
-    f_y = c.neg_k_y * (y if c.ground_at_zero else y - c.y_g)  # y − 0 is y
-    f_y -= c.d_y * vy
-    dropped = f_y < 0.0  # unloaded
-    if c.clamp is not True:
-        dropped &= c.clamp
-    f_x = x - anchor
-    f_x *= c.neg_k_x
-    f_x -= c.d_x * vx
-    if c.mu is None:
-        carried = inside > dropped
-        f_x = np.where(carried, f_x, 0.0)
-        f_y = np.where(carried, f_y, 0.0)
-    else:
-        f_y = np.where(dropped, 0.0, f_y)
-        limit = c.mu * np.maximum(f_y, 0.0)
-        slip = np.abs(f_x) > limit  # False where μ is NaN (no friction)
-        f_x = np.where(slip, np.copysign(limit, f_x), f_x)
-        anchor = np.where(slip, x + f_x / c.k_x, anchor)
-        f_x = np.where(inside > (dropped & c.mu_missing), f_x, 0.0)
-        f_y = np.where(inside, f_y, 0.0)
-    state.anchor_x_m = np.where(inside, anchor, 0.0)
-    state.in_contact = inside
-    return f_x, f_y
 
 
 # --- the batched step --------------------------------------------------------------------
@@ -576,8 +396,8 @@ def _aba_reads_row_blocks(model: pin.Model, pool: pin.ModelPool, num_threads: in
 class _BatchStep:
     """Contact, Jᵀf and ABA for N states; built once per simulation (index tables, pool).
 
-    States are (k, N) rows: every row a contiguous vector over the rollouts, where a column
-    slice of an (N, k) array would make numpy loop in runs of k.
+    States are (k, N) rows: every row a contiguous vector over the rollouts, one state
+    per column as ``abaInParallel`` reads them.
     """
 
     def __init__(self, body_model: BodyModel, contact: _BatchContact | None, num_threads: int):
@@ -587,6 +407,7 @@ class _BatchStep:
         self.num_threads = num_threads
         self.pool = pin.ModelPool(self.model, num_threads)
         self.direct = _aba_reads_row_blocks(self.model, self.pool, num_threads)
+        self.contact_forces = _kernels.planar_tree_contact()
         revolute = list(range(2, self.model.njoints))
         self.rev_q = _index([self.model.joints[j].idx_q for j in revolute])
         self.rev_v = _index([self.model.joints[j].idx_v for j in revolute])
@@ -606,69 +427,21 @@ class _BatchStep:
     def __call__(self, q, v, tau, state):
         """(a, F_x, F_y): accelerations (nv, N), point forces (n_points, N) each.
 
-        ``q``, ``v``, ``tau`` are (k, N). Points (forces and ``state``) are in the tree's
-        breadth-first order.
+        ``q``, ``v``, ``tau`` are (k, N); points (forces and ``state``) in the geometry's
+        order. The contact and its Jᵀf are one compiled pass over the rollouts
+        (:func:`humanbody._kernels.planar_tree_contact`), ABA runs in C++ threads.
         """
         n = q.shape[1]
         tree = self.tree
+        f_x, f_y = np.zeros((tree.n_points, n)), np.zeros((tree.n_points, n))
         if self.contact is None or tree.n_points == 0:
-            zero = np.zeros((tree.n_points, n))
-            return self.aba(q, v, tau), zero, zero
-        # Joint angles and rates relative to the root, summed down the chains.
-        relative = np.empty((2, tree.n_joints, n))
-        relative[0], relative[1] = q[tree.joint_q], v[tree.joint_v]
-        _down_the_chains(relative, tree.joint_levels)
-        # Frame rotations as unit complex numbers e^{iφ}: the root's, then each joint's.
-        turn = np.empty((1 + relative.shape[1], n), dtype=complex)
-        turn[0].real, turn[0].imag = q[2], q[3]
-        turn[1:].real, turn[1:].imag = np.cos(relative[0]), np.sin(relative[0])
-        turn[1:] *= turn[0]
-        rate = np.empty((1 + relative.shape[1], n))
-        rate[0] = v[2]
-        np.add(relative[1], v[2], out=rate[1:])
-        # Item displacements d = R·p and velocities ω × d = i·ω·d, summed down the chains:
-        # positions relative to the root origin, and velocities relative to the root's.
-        chains = np.empty((2, tree.n_items, n), dtype=complex)
-        np.multiply(turn[tree.item_frame], tree.item_offset, out=chains[0])
-        np.multiply(rate[tree.item_frame], chains[0], out=chains[1])
-        _down_the_chains(chains, tree.item_levels)
-        points = chains[0, tree.point_items]
-        root = q[0] + 1j * q[1]
-        if tree.root_offset:
-            root += tree.root_offset
-        root_velocity = turn[0] * (v[0] + 1j * v[1])
-        position = points + root
-        spin = chains[1, tree.point_items]  # Σ ω·d; the velocity adds i·Σ ω·d
-        f_x, f_y = _contact_law(
-            position.real,
-            position.imag,
-            root_velocity.real - spin.imag,
-            root_velocity.imag + spin.real,
-            self.contact,
-            state,
-        )
-        # Jᵀf (module docstring): with f = F_x + i·F_y and r × f = Im(conj(r)·f), the
-        # force and the moment about the root origin summed over each subtree.
-        per_point = np.empty((2, tree.n_points, n), dtype=complex)
-        per_point[0].real, per_point[0].imag = f_x, f_y
-        per_point[1] = (points.conj() * per_point[0]).imag
-        subtree = np.zeros((2, tree.n_joints, n), dtype=complex)
-        if tree.points_on_joints is not None:
-            level = tree.points_on_joints
-            _add_to_parents(subtree, per_point[:, level.items], level)
-        _up_the_subtrees(subtree, tree.joint_levels)
-        force, moment = subtree[:, tree.joint_top].sum(axis=1)
-        if tree.points_on_root.size:
-            on_root = per_point[:, tree.points_on_root].sum(axis=1)
-            force, moment = force + on_root[0], moment + on_root[1]
+            return self.aba(q, v, tau), f_x, f_y
         total = tau.copy()
-        root_force = turn[0].conj() * force  # Rᵀ·ΣF
-        total[0] += root_force.real
-        total[1] += root_force.imag
-        total[2] += moment.real
-        joint_force, joint_moment = subtree
-        origin = chains[0, tree.joint_items]
-        total[tree.joint_v] += joint_moment.real - (origin.conj() * joint_force).imag
+        self.contact_forces(
+            q, v, total, tree.parents, tree.idx_q, tree.idx_v, tree.offset_m,
+            tree.point_joint, tree.point_offset_m, *self.contact.arrays(),
+            state.anchor_x_m, state.in_contact, f_x, f_y,
+        )  # fmt: skip
         return self.aba(q, v, total), f_x, f_y
 
 
@@ -838,14 +611,11 @@ def compute_batch_dynamics(
             f"contact_state must have shape ({n}, {n_points}), got"
             f" {contact_state.anchor_x_m.shape}"
         )
-    order, back = step.tree.from_geometry, step.tree.to_geometry
-    state = _PointState(
-        contact_state.anchor_x_m.T[order].copy(), contact_state.in_contact.T[order].copy()
-    )
+    state = _PointState(contact_state.anchor_x_m.T.copy(), contact_state.in_contact.T.copy())
     a, f_x, f_y = step(np.ascontiguousarray(q.T), np.ascontiguousarray(v.T), tau.T.copy(), state)
-    contact_state.anchor_x_m[...] = state.anchor_x_m[back].T
-    contact_state.in_contact[...] = state.in_contact[back].T
-    return a.T.copy(), np.stack([f_x[back].T, f_y[back].T], axis=-1)
+    contact_state.anchor_x_m[...] = state.anchor_x_m.T
+    contact_state.in_contact[...] = state.in_contact.T
+    return a.T.copy(), np.stack([f_x.T, f_y.T], axis=-1)
 
 
 def simulate_batch(
@@ -941,7 +711,6 @@ def simulate_batch(
     return _batch_result(
         records,
         (n_rollouts, model.nq, model.nv, n_points),
-        step.tree.to_geometry,
         q,
         v,
         {
@@ -954,7 +723,7 @@ def simulate_batch(
     )
 
 
-def _batch_result(records, sizes, to_geometry, q, v, extra) -> BatchResult:
+def _batch_result(records, sizes, q, v, extra) -> BatchResult:
     """Stack the (k, N) records into (N, n, k) trajectories."""
     n_rollouts, nq, nv, n_points = sizes
     n = len(records)
@@ -967,7 +736,7 @@ def _batch_result(records, sizes, to_geometry, q, v, extra) -> BatchResult:
     forces = np.zeros((n_rollouts, n, n_points, 2))
     if n:
         for axis, column in enumerate((5, 6)):
-            stack = np.stack([r[column] for r in records])[:, to_geometry]
+            stack = np.stack([r[column] for r in records])
             forces[..., axis] = stack.transpose(2, 0, 1)
     return BatchResult(
         time_s=np.array([r[0] for r in records], dtype=float),

@@ -412,27 +412,35 @@ def _mujoco_measurements(scenario: _Scenario, settings: _Settings, rows_of) -> d
         return 1e6 * (time.perf_counter() - start) / settings.steps
 
     measures = {"step_mujoco_python": python_loop, "step_mujoco_native": native}
-    pools = {}
     for n in BATCH_SIZES:
         initial = np.ascontiguousarray(states[rows_of[n]])
         steps = max(10, settings.state_steps // n)
         for threads in THREADS:
             datas = [mujoco.MjData(mj_model) for _ in range(threads)]
-            if threads not in pools:
-                # nthread=0 runs on the calling thread: one thread, no pool.
-                pools[threads] = rollout.Rollout(nthread=0 if threads == 1 else threads)
 
-            def roll(initial=initial, steps=steps, datas=datas, pool=pools[threads]) -> float:
-                start = time.perf_counter()
-                pool.rollout(mj_model, datas, initial, nstep=steps)
-                return 1e6 * (time.perf_counter() - start) / (initial.shape[0] * steps)
+            def roll(initial=initial, steps=steps, datas=datas, threads=threads) -> float:
+                # A pool per measurement, closed after it: an idle pool's threads left
+                # open slowed the other measurements of the round by up to 15 %.
+                # nthread=0 runs on the calling thread: one thread, no pool.
+                pool = rollout.Rollout(nthread=0 if threads == 1 else threads)
+                try:
+                    start = time.perf_counter()
+                    pool.rollout(mj_model, datas, initial, nstep=steps)
+                    elapsed = time.perf_counter() - start
+                finally:
+                    pool.close()
+                return 1e6 * elapsed / (initial.shape[0] * steps)
 
             measures[f"mujoco_rollout_n{n}_t{threads}"] = roll
-    return measures, pools
+    return measures
 
 
 def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dict]:
-    """(name → measure() for the inverse dynamics, one-off timings [µs])."""
+    """(name → measure() of the inverse dynamics and the tuning, one-off timings [µs]).
+
+    The first tuning of a process also loads the compiled kernels (``humanbody._kernels``)
+    and warms numpy and scipy: it is reported apart, as ``contact_tuning_first_call``.
+    """
     try:
         from .compare import winter_reference
         from .fit import fit_contact
@@ -453,7 +461,7 @@ def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dic
     except HumanbodyError as error:
         notes.append(f"contact tuning failed, inverse dynamics not measured: {error}")
         return {}, {}
-    once = {"contact_tuning": 1e6 * (time.perf_counter() - start)}
+    once = {"contact_tuning_first_call": 1e6 * (time.perf_counter() - start)}
     notes.append(
         f"inverse dynamics: Winter's stride, {stride.n_samples} samples, tuned contact on"
         " both feet; contact tuning: fit_contact with its defaults"
@@ -465,7 +473,12 @@ def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dic
             inverse_dynamics(body, stride, fit.params, sole_offsets_m=fit.sole_offsets_m)
         return 1e6 * (time.perf_counter() - start) / settings.id_calls
 
-    return {"inverse_dynamics_stride": stride_id}, once
+    def tuning() -> float:
+        start = time.perf_counter()
+        fit_contact(body, stride, winter_reference(gait, stride))
+        return 1e6 * (time.perf_counter() - start)
+
+    return {"inverse_dynamics_stride": stride_id, "contact_tuning": tuning}, once
 
 
 def _ratio(timings: dict, numerator: str, denominator: str) -> float | None:
@@ -519,10 +532,9 @@ def run_benchmark(quick: bool = False, use_mujoco: bool = True) -> dict:
     for n in BATCH_SIZES:
         pick = np.linspace(0, largest - 1, n).round().astype(int)
         rows_of[n], starts[n] = rows[pick], (q_all[pick], v_all[pick])
-    pools = {}
     if use_mujoco:
         try:
-            mujoco_measures, pools = _mujoco_measurements(scenario, settings, rows_of)
+            mujoco_measures = _mujoco_measurements(scenario, settings, rows_of)
         except ImportError:
             notes.append(
                 "MuJoCo is not installed (pip install mujoco, or humanbody[bench]):"
@@ -543,15 +555,11 @@ def run_benchmark(quick: bool = False, use_mujoco: bool = True) -> dict:
     gait_measures, once = _gait_measurements(settings, notes)
     measures.update(gait_measures)
     samples: dict[str, list[float]] = {name: [] for name in measures}
-    try:
-        for measure in measures.values():  # warm-up: first calls allocate and import
-            measure()
-        for _ in range(settings.rounds):
-            for name, measure in measures.items():
-                samples[name].append(measure())
-    finally:
-        for pool in pools.values():
-            pool.close()
+    for measure in measures.values():  # warm-up: first calls allocate and import
+        measure()
+    for _ in range(settings.rounds):
+        for name, measure in measures.items():
+            samples[name].append(measure())
     for name, value in once.items():
         samples[name] = [value]
     spread = {name: _summary(values) for name, values in samples.items()}
@@ -591,6 +599,7 @@ _LABELS = {
     "aba_limit_t2": ("abaInParallel, 2 threads", "µs/state"),
     "inverse_dynamics_stride": ("inverse dynamics of the stride", "µs/stride"),
     "contact_tuning": ("contact tuning (fit_contact)", "µs"),
+    "contact_tuning_first_call": ("contact tuning, first call of the process", "µs"),
 }
 
 
