@@ -16,8 +16,9 @@ with its 16 arguments. The kernels here are plain loops over arrays compiled by 
   the per-step law's (``tests/test_contact.py``).
 * :func:`planar_chain_motion`: the world motion of every joint of a planar chain over a
   trajectory (:mod:`humanbody.inverse`), checked against Pinocchio's forward kinematics.
-* :func:`planar_tree_contact`: kinematics, contact law and Jᵀf of N rollouts at once
-  (:mod:`humanbody.batch`), checked against N runs of ``simulate``.
+* :func:`planar_tree_contact` and :func:`semi_implicit_euler`: kinematics, contact law
+  and Jᵀf of N rollouts at once, and their integration step (:mod:`humanbody.batch`),
+  checked against N runs of ``simulate``.
 
 Compiled code is cached next to this module (or in Numba's user cache where that is
 read-only): only the first run on a machine compiles (≈ 1 s a kernel); later processes
@@ -32,10 +33,15 @@ import math
 
 import numpy as np
 
+# Pinocchio's SE(2) exponential takes V(ω)·u = u below this |ω| [rad] (its hard-coded
+# threshold), where the closed form would divide by ~0.
+_SE2_SMALL_ANGLE = 1e-14
+
 __all__ = [
     "planar_chain_motion",
     "planar_feet_contact",
     "planar_tree_contact",
+    "semi_implicit_euler",
     "slipping_anchor",
 ]
 
@@ -305,6 +311,52 @@ def _planar_tree_contact(
         tau[iv + 2, n] += root_moment
 
 
+def _semi_implicit_euler(q, v, a, dt_s, rev_q, rev_v, speed_limit_2, q_next, v_next):
+    """One semi-implicit Euler step of N rollouts: v ← v + a·h, q ← q ⊕ v·h; returns the
+    first rollout whose ‖v‖² is not below ``speed_limit_2`` (NaN included), or −1.
+
+    q ⊕ v·h with ``pin.integrate``'s arithmetic, operation for operation: q + v·h on a
+    revolute joint; on the planar root (q rows 0–3, v rows 0–2; Pinocchio's SE(2)
+    ``integrate_impl`` and ``exp``), with u = (vₓ, v_y)·h, ω the turn and R = R(ω),
+    vcross = (−u₁, u₀) − (−u₁·R.col(0) + u₀·R.col(1)), t = vcross/ω (t = u for
+    |ω| ≤ :data:`_SE2_SMALL_ANGLE`), then the translation R₀·t + p₀ and the rotation
+    R₀·R.col(0).
+
+    Args:
+        q, v, a: (nq, N), (nv, N), (nv, N) states and accelerations.
+        dt_s: The step h [s].
+        rev_q, rev_v: The q and v rows of the revolute joints, in the same order.
+        speed_limit_2: Bound on ‖v‖² (m/s and rad/s together).
+        q_next, v_next: (nq, N), (nv, N) outputs.
+    """
+    diverged = -1
+    for n in range(q.shape[1]):
+        speed_2 = 0.0
+        for i in range(v.shape[0]):
+            v_next[i, n] = a[i, n] * dt_s + v[i, n]
+            speed_2 += v_next[i, n] * v_next[i, n]
+        if diverged < 0 and not speed_2 <= speed_limit_2:
+            diverged = n
+        for k in range(rev_q.shape[0]):
+            q_next[rev_q[k], n] = q[rev_q[k], n] + v_next[rev_v[k], n] * dt_s
+        u0, u1, omega = v_next[0, n] * dt_s, v_next[1, n] * dt_s, v_next[2, n] * dt_s
+        cos_w, sin_w = math.cos(omega), math.sin(omega)
+        minus_u1 = -u1
+        t0 = minus_u1 - (minus_u1 * cos_w + u0 * -sin_w)
+        t1 = u0 - (minus_u1 * sin_w + u0 * cos_w)
+        if abs(omega) > _SE2_SMALL_ANGLE:
+            t0, t1 = t0 / omega, t1 / omega
+        else:
+            t0, t1 = u0, u1
+        c0, s0 = q[2, n], q[3, n]
+        minus_s0 = -s0
+        q_next[0, n] = (c0 * t0 + minus_s0 * t1) + q[0, n]
+        q_next[1, n] = (s0 * t0 + c0 * t1) + q[1, n]
+        q_next[2, n] = c0 * cos_w + minus_s0 * sin_w
+        q_next[3, n] = s0 * cos_w + c0 * sin_w
+    return diverged
+
+
 def _signature(*arguments: str) -> str:
     """A Numba signature of arrays of any layout (so that Pinocchio's strided views and
     fresh arrays share one compiled version, loaded from the cache when first asked for)."""
@@ -328,6 +380,8 @@ _SIGNATURES = {
         *([_ARRAY_1D] * 5 + ["boolean[:]", "boolean[:]", _ARRAY_1D]),  # the constants
         *(_ARRAY_2D, _FLAGS_2D, _ARRAY_2D, _ARRAY_2D),  # anchors … f_y_N
     ),
+    _semi_implicit_euler: "int64(float64[:, :], float64[:, :], float64[:, :], float64,"
+    " int64[:], int64[:], float64, float64[:, :], float64[:, :])",
     _planar_chain_motion: _signature(
         *(_ARRAY_2D, _ARRAY_2D, _INDICES, _INDICES, _INDICES, _ARRAY_2D, _ARRAY_2D),
         *(_ARRAY_3D, _ARRAY_3D, _ARRAY_3D, _ARRAY_3D, _ARRAY_2D),
@@ -355,6 +409,11 @@ def slipping_anchor():
 def planar_tree_contact():
     """The compiled :func:`_planar_tree_contact` (compiled, or loaded, on first call)."""
     return _compiled(_planar_tree_contact)
+
+
+def semi_implicit_euler():
+    """The compiled :func:`_semi_implicit_euler` (compiled, or loaded, on first call)."""
+    return _compiled(_semi_implicit_euler)
 
 
 def planar_chain_motion():

@@ -31,7 +31,8 @@ How a step is computed, for the N states at once, every state quantity a (k, N) 
   ≈ 0.8 µs and per-state ``computeJointJacobians`` with 8 ``getFrameJacobian`` ≈ 15 µs.
 * **Integration** v ← v + a·h, q ← q ⊕ v·h with ``pin.integrate``'s arithmetic,
   operation for operation: q + v·h on a revolute joint, Pinocchio's SE(2) exponential
-  (``SpecialEuclideanOperationTpl<2>::integrate``) on the planar root.
+  (``SpecialEuclideanOperationTpl<2>::integrate``) on the planar root; compiled
+  (:func:`humanbody._kernels.semi_implicit_euler`) with the divergence check.
 
 Drives are those of :func:`~humanbody.forward.simulate` and apply to every rollout:
 passive joints, :class:`~humanbody.forward.ConstantTorque` and
@@ -85,10 +86,6 @@ __all__ = [
 #: Per-rollout joint torques [N·m] as a function of time [s] and the batch state:
 #: ``(t_s, q (N, nq), v (N, nv)) -> (N, nv)``, 0 on the floating root.
 BatchTorques = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
-
-# Pinocchio's SE(2) exponential takes V(ω)·u = u below this |ω| [rad] (its hard-coded
-# threshold), where the closed form would divide by ~0.
-_SE2_SMALL_ANGLE = 1e-14
 
 
 @dataclass(slots=True)
@@ -408,9 +405,9 @@ class _BatchStep:
         self.pool = pin.ModelPool(self.model, num_threads)
         self.direct = _aba_reads_row_blocks(self.model, self.pool, num_threads)
         self.contact_forces = _kernels.planar_tree_contact()
-        revolute = list(range(2, self.model.njoints))
-        self.rev_q = _index([self.model.joints[j].idx_q for j in revolute])
-        self.rev_v = _index([self.model.joints[j].idx_v for j in revolute])
+        revolute = range(2, self.model.njoints)
+        self.rev_q = np.array([self.model.joints[j].idx_q for j in revolute], dtype=np.int64)
+        self.rev_v = np.array([self.model.joints[j].idx_v for j in revolute], dtype=np.int64)
 
     def aba(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """ABA of the (k, N) states on the pool's threads; accelerations (nv, N)."""
@@ -443,33 +440,6 @@ class _BatchStep:
             state.anchor_x_m, state.in_contact, f_x, f_y,
         )  # fmt: skip
         return self.aba(q, v, total), f_x, f_y
-
-
-def _integrate(q: np.ndarray, v_dt: np.ndarray, rev_q, rev_v) -> np.ndarray:
-    """q ⊕ v·h on (k, N) rows with ``pin.integrate``'s arithmetic, operation for operation.
-
-    Revolute joints: q + v·h. Planar root (Pinocchio's SE(2) ``integrate_impl`` and
-    ``exp``): with u = (vₓ, v_y)·h, ω the turn and R = R(ω), vcross = (−u₁, u₀) −
-    (−u₁·R.col(0) + u₀·R.col(1)), t = vcross/ω (t = u for |ω| ≤ 1e-14), then the
-    translation R₀·t + p₀ and the rotation R₀·R.col(0).
-    """
-    out = np.empty_like(q)
-    out[rev_q] = q[rev_q] + v_dt[rev_v]
-    u0, u1, omega = v_dt[0], v_dt[1], v_dt[2]
-    cos_w, sin_w = np.cos(omega), np.sin(omega)
-    minus_u1 = -u1
-    cross0 = minus_u1 - (minus_u1 * cos_w + u0 * -sin_w)
-    cross1 = u0 - (minus_u1 * sin_w + u0 * cos_w)
-    turning = np.abs(omega) > _SE2_SMALL_ANGLE
-    t0 = np.divide(cross0, omega, out=u0.copy(), where=turning)
-    t1 = np.divide(cross1, omega, out=u1.copy(), where=turning)
-    c0, s0 = q[2], q[3]
-    minus_s0 = -s0
-    out[0] = (c0 * t0 + minus_s0 * t1) + q[0]
-    out[1] = (s0 * t0 + c0 * t1) + q[1]
-    out[2] = c0 * cos_w + minus_s0 * sin_w
-    out[3] = s0 * cos_w + c0 * sin_w
-    return out
 
 
 # --- drives ------------------------------------------------------------------------------
@@ -683,6 +653,7 @@ def simulate_batch(
     q, v = np.ascontiguousarray(q_rows.T), np.ascontiguousarray(v_rows.T)
     del q_rows, v_rows
     bound2 = DIVERGENCE_SPEED**2
+    advance = _kernels.semi_implicit_euler()
     records: list[tuple] = []
     keep = records.append
     start = time.perf_counter()
@@ -694,13 +665,11 @@ def simulate_batch(
             keep((t, q, v, a, tau, f_x, f_y))
         if k == steps:
             break
-        v_next = a * dt_s
-        v_next += v
-        q = _integrate(q, v_next * dt_s, step.rev_q, step.rev_v)
-        v = v_next
-        speed2 = np.einsum("ij,ij->j", v, v)
-        if not speed2.max() <= bound2:  # NaN fails too
-            i = int(np.flatnonzero(~(speed2 <= bound2))[0])
+        # Fresh arrays every step: the records hold the previous ones.
+        q_next, v_next = np.empty_like(q), np.empty_like(v)
+        i = advance(q, v, a, dt_s, step.rev_q, step.rev_v, bound2, q_next, v_next)
+        q, v = q_next, v_next
+        if i >= 0:  # ‖v‖ over the bound, or NaN
             raise _batch_divergence(
                 body_model,
                 (contact, drives, geometry),

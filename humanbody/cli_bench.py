@@ -79,7 +79,7 @@ class _Settings:
     id_calls: int  # inverse-dynamics calls per round
 
 
-_FULL = _Settings(steps=5000, rounds=5, state_steps=25_600, id_calls=5)
+_FULL = _Settings(steps=5000, rounds=5, state_steps=25_600, id_calls=40)
 _QUICK = _Settings(steps=1000, rounds=2, state_steps=2_048, id_calls=1)
 
 
