@@ -169,9 +169,10 @@ def _planar_chain_motion(
 ):  # fmt: skip
     """World motion of every joint of a planar chain, sample by sample.
 
-    The arithmetic of ``humanbody.inverse._compute_joint_motion`` (which documents it) in
-    real pairs: a point or rotation is (re, im), the product of a and b is
-    (a.re·b.re − a.im·b.im, a.re·b.im + a.im·b.re) as numpy's complex product.
+    The complex arithmetic of ``humanbody.inverse._compute_joint_motion`` (which
+    documents it) in real pairs: a point or rotation is (re, im), the product of a and b
+    (a.re·b.re − a.im·b.im, a.re·b.im + a.im·b.re), rounded after each operation (numpy's
+    own complex product may fuse a multiply and an add, which differs in the last bit).
 
     Args:
         q: (n, nq) configurations; joint 1 the planar root (x, y, cos θ, sin θ).
@@ -212,10 +213,9 @@ def _planar_chain_motion(
             ur, ui = unit[s, j, 0], unit[s, j, 1]
             rotation[s, j, 0] = ar * ur - ai * ui
             rotation[s, j, 1] = ar * ui + ai * ur
-            # velocity_parent + (i·ω)·d, with i·ω = (0·ω − 1·0, 0·0 + 1·ω) as numpy forms it
-            wr, wi = 0.0 * w - 0.0, 0.0 + w
-            velocity_m_s[s, j, 0] = velocity_m_s[s, p, 0] + (wr * dx - wi * dy)
-            velocity_m_s[s, j, 1] = velocity_m_s[s, p, 1] + (wr * dy + wi * dx)
+            # velocity_parent + i·ω·d
+            velocity_m_s[s, j, 0] = velocity_m_s[s, p, 0] - w * dy
+            velocity_m_s[s, j, 1] = velocity_m_s[s, p, 1] + w * dx
             omega_rad_s[s, j] = w + v[s, idx_v[j]]
 
 

@@ -2,13 +2,14 @@
 
 Pinocchio's recursive Newton-Euler algorithm (``pin.rnea``, over all samples at once with
 ``pin.rneaInParallel``) minus the generalized forces Jᵀf of the ground reactions (computed
-in numpy for the planar chain; the same as ``pin.rnea`` with them as external forces, to
-rounding) gives, per sample, the six sagittal joint torques and the generalized force on
-the planar root (the *root residual*: the force and moment that would have to act
-on the pelvis, besides the ground, to produce the motion). Sign convention: a joint torque
-is the moment about +Z of the parent on the child, which is exactly Winter's (1990, table
-A.5) "moment acting on the distal segment, counter-clockwise positive": ``right_ankle`` ↔
-``foot_ankle``, ``right_knee`` ↔ ``leg_knee``, ``right_hip`` ↔ ``thigh_hip``.
+in numpy for the planar chain, without Jacobians; the same as ``pin.rnea`` with them as
+external forces, to rounding) gives, per sample, the six sagittal joint torques and the
+generalized force on the planar root (the *root residual*: the force and moment that would
+have to act on the pelvis, besides the ground, to produce the motion). Sign convention: a
+joint torque is the moment about +Z of the parent on the child, which is exactly Winter's
+(1990, table A.5) "moment acting on the distal segment, counter-clockwise positive":
+``right_ankle`` ↔ ``foot_ankle``, ``right_knee`` ↔ ``leg_knee``, ``right_hip`` ↔
+``thigh_hip``.
 
 The ground reactions come from one of:
 
@@ -323,7 +324,7 @@ def _compute_joint_motion(
     translation), and moves at ȯ_child = ȯ_parent + i·ω_parent·d (ω × d in the plane).
     The planar root's rotation is cos θ + i·sin θ taken from q as Pinocchio takes it, and
     its linear velocity is in its own frame. The kernel forms these complex products in
-    real pairs, operation for operation as numpy's complex arithmetic would.
+    real pairs.
 
     Returns:
         Joint id → (origin [m], rotation e^{iφ}, origin velocity [m/s], angular velocity
@@ -441,7 +442,7 @@ def compute_stride_kinematics(
     left_foot: str = "shifted_right",
     periodic: bool | None = None,
 ) -> StrideKinematics:
-    """Forward kinematics (numpy, the planar chain) and RNEA (batched) over a trajectory.
+    """Forward kinematics (compiled, the planar chain) and RNEA (batched) over a trajectory.
 
     See the module docstring.
 

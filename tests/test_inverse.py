@@ -279,7 +279,7 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
 
 
 def test_kinematics_match_pinocchio_per_sample(setup):
-    """compute_stride_kinematics does the chain in numpy and RNEA batched; a plain loop
+    """compute_stride_kinematics does the chain compiled and RNEA batched; a plain loop
     of forwardKinematics, getVelocity and rnea must give the same numbers. Positions of
     ~1 m, angles, velocities of ~5 m/s and torques of ~1e3 N·m (the root's) computed in
     a different order: rounding ~1e-13, hence 1e-9."""
