@@ -69,7 +69,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--starts", type=int, default=None, help="starts of the fit (default 3; stride 1)"
     )
     parser.add_argument(
-        "--max-iterations", type=int, default=10, help="residual evaluations per start"
+        "--max-iterations",
+        type=int,
+        default=None,
+        help="residual evaluations per start, at most (default 50, where single support"
+        " converges; stride 10)",
     )
     parser.add_argument(
         "--workers", type=int, default=None, help="processes for the Jacobian (default 2)"
@@ -194,7 +198,9 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         dt_s=args.dt_s,
         integrator=args.integrator,
         n_starts=args.starts if args.starts is not None else (1 if args.stride else 3),
-        max_iterations=args.max_iterations,
+        max_iterations=(
+            args.max_iterations if args.max_iterations is not None else (10 if args.stride else 50)
+        ),
         n_workers=args.workers,
         progress=progress,
     )

@@ -1417,7 +1417,7 @@ def fit_underactuated(
     dt_s: float = 5e-4,
     integrator: str = "semi-implicit-euler",
     n_starts: int = 3,
-    max_iterations: int = 12,
+    max_iterations: int = 50,
     n_workers: int | None = None,
     velocity_weight_s: float = _DEFAULT_VELOCITY_WEIGHT_S,
     trunk_weight: float = _DEFAULT_TRUNK_WEIGHT,
@@ -1445,7 +1445,10 @@ def fit_underactuated(
         n_starts: Starts (>= 1): the inverse-dynamics guess, then seeded perturbations of
             it (levels ± 10 % ± 5 % of the joint's largest, stiffness × 2^±½, rest ± 2°).
         max_iterations: Residual evaluations of the final (all-parameter, whole-interval)
-            least squares per start (scipy's ``max_nfev``).
+            least squares per start, at most (scipy's ``max_nfev``; its tolerances stop
+            it sooner). The default lets the single-support fit converge (≈ 110–130
+            evaluations over 3 starts): a fit cut short lands wherever its last step left
+            it, which rounding-level changes move (``docs/validation.md``).
         n_workers: ABA threads of the Jacobian's batch of rollouts, or processes for
             them where the batch does not apply (``_Evaluator``); default
             min(2, cpu count); 1 runs them in this process.
