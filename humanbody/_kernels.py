@@ -8,9 +8,8 @@ with its 16 arguments. The kernels here are plain loops over arrays compiled by 
 (``nopython`` mode, no fast-math, so no reassociation and no fused multiply-adds):
 
 * :func:`planar_feet_contact`: the contact law at the points of rigid planar feet, one
-  simulation step (:mod:`humanbody.forward`); its operations, in their order, are those
-  of its Python reference ``humanbody.contact._make_planar_feet_law``, so the two give
-  the same forces to the last bit (``tests/test_kernels.py``).
+  simulation step (:mod:`humanbody.forward`); the forces, anchors and wrenches of
+  :func:`humanbody.contact.step_contact_forces` at the points (``tests/test_kernels.py``).
 * :func:`slipping_anchor`: the friction-limited anchor over a sampled trajectory, which
   is sequential in time (:func:`humanbody.contact.compute_contact_forces`); bit for bit
   the per-step law's (``tests/test_contact.py``).
@@ -64,7 +63,14 @@ def _planar_feet_contact(
     friction,
     friction_coefficient,
 ):
-    """The law of ``humanbody.contact._make_planar_feet_law`` at the points of rigid feet.
+    """The law of :func:`humanbody.contact.step_contact_forces` at the points of rigid feet.
+
+    For a body moving in the world XY plane, each foot has a pose (origin o and rotation
+    rows (r₀₀, r₀₁), (r₁₀, r₁₁)), an origin velocity c = R·l and an angular rate ω about
+    Z. A point at offset p of the foot is at o + d with d = R·p and moves at
+    c + ω·ez × d = (cₓ − ω·d_y, c_y + ω·dₓ); a point above the ground costs one height.
+    The foot's wrench is Rᵀ·ΣF in its own axes and the moment Σ(dₓ·F_y − d_y·Fₓ) about Z
+    at its origin.
 
     Args:
         placements: (n_feet, 12) each foot joint's ``oMi``: R column-major, then the origin.

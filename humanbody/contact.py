@@ -51,9 +51,8 @@ Decisions beyond the paper (documented here once, tested in ``tests/test_contact
 Two implementations share these rules and agree bit for bit on a sampled trajectory:
 :func:`compute_contact_forces` (a whole trajectory, vectorised over frames and points) and
 :func:`step_contact_forces` (one step of a forward simulation, plain Python floats). The
-forward simulation's hot loop uses the same law fused with the feet's kinematics
-(``_make_planar_feet_law``, compiled in :mod:`humanbody._kernels`), and
-:mod:`humanbody.batch` vectorises it over rollouts.
+forward simulation's hot loop uses the same law fused with the feet's kinematics, compiled
+(:mod:`humanbody._kernels`), and so does :mod:`humanbody.batch` for many rollouts at once.
 """
 
 from __future__ import annotations
@@ -559,85 +558,3 @@ def point_forces_to_joint_forces(
             )
         )
     return fext
-
-
-def _make_planar_feet_law(params: ContactParams, feet: Sequence[Sequence[tuple[float, float]]]):
-    """The law of :func:`step_contact_forces` at the points of rigid planar feet.
-
-    For a body moving in the world XY plane, each foot has a pose (origin o and rotation
-    rows (r₀₀, r₀₁), (r₁₀, r₁₁)), an origin velocity c and an angular rate ω about Z, all
-    in world axes. A point at offset p of the foot is at o + d with d = R·p, and moves at
-    c + ω·ez × d = (cₓ − ω·d_y, c_y + ω·dₓ). The closure ``law(poses, anchors,
-    in_contact)`` takes one ``(oₓ, o_y, r₀₀, r₀₁, r₁₀, r₁₁, cₓ, c_y, ω)`` per foot,
-    updates the :class:`ContactState` arrays in place, and returns the point forces (feet
-    in order, points in order) and per foot its ground wrench in its own frame: the
-    total force Rᵀ·ΣF and the moment Σ(dₓ·F_y − d_y·Fₓ) about Z at the foot origin.
-
-    The law's arithmetic is that of :func:`step_contact_forces`, fused with the
-    kinematics: a point above the ground costs one height, not a position and a velocity.
-    Positions and velocities are those of the spatial formula up to rounding. It is the
-    Python reference of the simulation's compiled hot loop,
-    :func:`humanbody._kernels.planar_feet_contact` (``docs/performance.md``).
-    """
-    neg_k_x, neg_k_y = -params.K_x_N_per_m, -params.K_y_N_per_m
-    k_x, d_x, d_y = params.K_x_N_per_m, params.D_x_Ns_per_m, params.D_y_Ns_per_m
-    y_g, clamp, mu = params.ground_height_m, params.clamp_adhesion, params.friction_coefficient
-    n, depth_0 = params.vertical_exponent, params.reference_depth_m
-    power = n != 1.0
-    k_y_depth_0 = params.K_y_N_per_m * depth_0
-    # Without friction an unloaded point under the clamp carries nothing at all.
-    drop_unloaded = clamp and mu is None
-    copysign = math.copysign
-    no_force = (0.0, 0.0)
-    indexed, start = [], 0
-    for points in feet:
-        indexed.append(
-            tuple((start + n, float(px), float(py)) for n, (px, py) in enumerate(points))
-        )
-        start += len(points)
-    feet = tuple(indexed)
-
-    def law(poses, anchors, contact):
-        forces = []
-        keep = forces.append
-        wrenches = []
-        for (ox, oy, r00, r01, r10, r11, cx, cy, w), points in zip(poses, feet, strict=True):
-            fx_sum = fy_sum = moment = 0.0
-            for i, px, py in points:
-                dy = r10 * px + r11 * py
-                y = oy + dy
-                if not y < y_g:
-                    if contact[i]:
-                        anchors[i] = 0.0
-                        contact[i] = False
-                    keep(no_force)
-                    continue
-                dx = r00 * px + r01 * py
-                x = ox + dx
-                if not contact[i]:
-                    anchors[i] = x
-                    contact[i] = True
-                if power:
-                    f_y = k_y_depth_0 * ((y_g - y) / depth_0) ** n - d_y * (cy + w * dx)
-                else:
-                    f_y = neg_k_y * (y - y_g) - d_y * (cy + w * dx)
-                if f_y < 0.0 and clamp:  # unloaded
-                    f_y = 0.0
-                    if drop_unloaded:
-                        keep(no_force)
-                        continue
-                f_x = neg_k_x * (x - anchors[i]) - d_x * (cx - w * dy)
-                if mu is not None:
-                    limit = mu * f_y if f_y > 0.0 else 0.0
-                    if abs(f_x) > limit:
-                        f_x = copysign(limit, f_x)
-                        anchors[i] = x + f_x / k_x
-                keep((f_x, f_y))
-                fx_sum += f_x
-                fy_sum += f_y
-                moment += dx * f_y - dy * f_x
-            # Rᵀ·ΣF: the force in the foot's axes; the moment is about Z in both.
-            wrenches.append((fx_sum * r00 + fy_sum * r10, fx_sum * r01 + fy_sum * r11, moment))
-        return forces, wrenches
-
-    return law

@@ -27,15 +27,14 @@ local wrench
 
 which is Rᵀf and Σ pᵢ × Rᵀfᵢ written out (``point_forces_to_joint_forces`` computes the
 same from world positions, and ``tests/test_forward.py`` checks the two agree). A body that
-moves in the world XY plane (planar root, revolute joints about Z, points at z = 0 of
-their joints) takes a planar path with the same arithmetic less its exact zeros: the law
-and the kinematics in one pass, a point above the ground costing one height, compiled
-(:mod:`humanbody._kernels`, whose Python reference is
-``humanbody.contact._make_planar_feet_law``; ``tests/test_kernels.py`` checks the two
-agree to the last bit and ``tests/test_forward.py`` checks the path against the
-straightforward per-frame one). ABA runs in Pinocchio's WORLD convention, which gives the
-same accelerations to rounding and is ≈ 0.3 µs faster per call. Many rollouts at once:
-:func:`humanbody.batch.simulate_batch`.
+moves in the world XY plane (planar root, revolute joints about Z, points at z = 0 of their
+joints) takes a planar path with the same arithmetic less its exact zeros: the law and the
+kinematics in one pass, a point above the ground costing one height, compiled
+(:mod:`humanbody._kernels`; ``tests/test_kernels.py`` checks it against
+:func:`~humanbody.contact.step_contact_forces` and ``tests/test_forward.py`` checks the
+path against the straightforward per-frame one). ABA runs in Pinocchio's WORLD convention,
+which gives the same accelerations to rounding and is ≈ 0.3 µs faster per call. Many
+rollouts at once: :func:`humanbody.batch.simulate_batch`.
 
 Integrators (fixed step h, on the configuration manifold with ``pin.integrate``):
 
@@ -443,13 +442,12 @@ def _make_contact_step(
 def _make_planar_contact_step(model, data, geometry, params):
     """The planar contact step: one ``forwardKinematics``, then the compiled law.
 
-    The law is ``humanbody.contact._make_planar_feet_law``'s, compiled
-    (:func:`humanbody._kernels.planar_feet_contact`, same operations in the same order, so
-    the same forces to the last bit). The kernel reads the feet's placements and twists
-    straight from Pinocchio's ``data.oMi`` and ``data.v`` and writes the feet's wrenches
-    straight into ``fext``, through numpy views of their memory
-    (:class:`_FootArrays`). The closure returns the point forces, a copy, or
-    ``None`` with ``record=False``: only ``fext`` is needed to step.
+    The law of :func:`~humanbody.contact.step_contact_forces`, fused with the feet's
+    kinematics and compiled (:func:`humanbody._kernels.planar_feet_contact`). The kernel
+    reads the feet's placements and twists straight from Pinocchio's ``data.oMi`` and
+    ``data.v`` and writes the feet's wrenches straight into ``fext``, through numpy views
+    of their memory (:class:`_FootArrays`). The closure returns the point forces, a copy,
+    or ``None`` with ``record=False``: only ``fext`` is needed to step.
     """
     forward_kinematics = pin.forwardKinematics
     law = _kernels.planar_feet_contact()

@@ -11,7 +11,6 @@ import pytest
 from humanbody.contact import (
     ContactParams,
     ContactState,
-    _make_planar_feet_law,
     compute_contact_forces,
     contact_force_basis,
     point_forces_to_joint_forces,
@@ -399,36 +398,6 @@ def test_power_law_batch_and_step_agree_exactly(friction, clamp):
     state = ContactState.initial(position.shape[1])
     stepped = [step_contact_forces(position[i], velocity[i], p, state) for i in range(69)]
     np.testing.assert_array_equal(np.array(stepped), batch.force_N)
-
-
-@pytest.mark.parametrize("exponent", [1.0, EXPONENT])
-def test_planar_feet_law_matches_the_step_law(exponent):
-    """The forward simulation's fused law (rigid planar feet) follows the exponent too:
-    the same forces as step_contact_forces at the points it moves. Positions and
-    velocities are formed in another order (o + R·p vs the law's sums): rounding of
-    O(1e3) N forces from O(1e-16) m differences, far below 1e-9 N."""
-    rng = np.random.default_rng(13)
-    feet = [rng.uniform(-0.05, 0.15, (4, 2)).tolist() for _ in range(2)]
-    p = params(vertical_exponent=exponent, friction_coefficient=0.5)
-    law = _make_planar_feet_law(p, feet)
-    fused_state, state = ContactState.initial(8), ContactState.initial(8)
-    for _ in range(40):
-        theta, omega = rng.uniform(-0.4, 0.4, 2)
-        poses, positions, velocities = [], [], []
-        for points in feet:
-            ox, oy = rng.uniform(-0.05, 0.05), rng.uniform(-0.04, 0.06)
-            cx, cy = rng.normal(0.0, 0.5, 2)
-            c, s = math.cos(theta), math.sin(theta)
-            poses.append((ox, oy, c, -s, s, c, cx, cy, omega))
-            for px, py in points:
-                dx, dy = c * px - s * py, s * px + c * py
-                positions.append((ox + dx, oy + dy))
-                velocities.append((cx - omega * dy, cy + omega * dx))
-        forces, _ = law(poses, fused_state.anchor_x_m, fused_state.in_contact)
-        expected = step_contact_forces(np.array(positions), np.array(velocities), p, state)
-        np.testing.assert_allclose(np.array(forces), expected, atol=FORCE_ATOL_N)
-        np.testing.assert_array_equal(fused_state.in_contact, state.in_contact)
-    assert any(state.in_contact)
 
 
 def test_power_law_basis_reproduces_the_forces():

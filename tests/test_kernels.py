@@ -1,4 +1,4 @@
-"""The compiled contact kernel against its Python reference, and its use by the simulation."""
+"""The compiled contact kernel against the per-point law, and its use by the simulation."""
 
 from __future__ import annotations
 
@@ -10,75 +10,90 @@ import pytest
 
 from humanbody import _kernels
 from humanbody.cli_bench import _scenario
-from humanbody.contact import ContactParams, ContactState, _make_planar_feet_law
+from humanbody.contact import ContactParams, ContactState, step_contact_forces
 from humanbody.forward import _FootArrays, simulate
 
 
-def random_poses(rng, n_feet):
-    """Per foot (oₓ, o_y, r₀₀, r₀₁, r₁₀, r₁₁, cₓ, c_y, ω) near the ground, tilted."""
-    poses = []
+def random_feet(rng, n_feet):
+    """Per foot: the kernel's oMi row (R column-major, origin, z = 0) and local twist, and
+    the world pose (o, R) and velocity (c = R·l, ω) they stand for. Near the ground, tilted."""
+    placements, twists, poses = [], [], []
     for _ in range(n_feet):
         theta = rng.uniform(-0.5, 0.5)
         c, s = math.cos(theta), math.sin(theta)
         ox, oy = rng.uniform(-0.05, 0.05), rng.uniform(-0.04, 0.06)
-        cx, cy, omega = rng.normal(0.0, 0.5, 3)
-        poses.append((ox, oy, c, -s, s, c, cx, cy, omega))
-    return poses
+        l0, l1, omega = rng.normal(0.0, 0.5, 3)
+        placements.append([c, s, 0.0, -s, c, 0.0, 0.0, 0.0, 1.0, ox, oy, 0.0])
+        twists.append([l0, l1, 0.0, 0.0, 0.0, omega])
+        poses.append(((ox, oy), ((c, -s), (s, c)), (c * l0 - s * l1, s * l0 + c * l1), omega))
+    return np.array(placements), np.array(twists), poses
 
 
-def as_pinocchio_rows(poses):
-    """The kernel's inputs: oMi rows (R column-major, origin, z = 0) and local twists."""
-    placements, twists = [], []
-    for ox, oy, r00, r01, r10, r11, cx, cy, omega in poses:
-        placements.append([r00, r10, 0.0, r01, r11, 0.0, 0.0, 0.0, 1.0, ox, oy, 0.0])
-        # Local linear velocity l = Rᵀ·c: the kernel forms R·l back.
-        twists.append([r00 * cx + r10 * cy, r01 * cx + r11 * cy, 0.0, 0.0, 0.0, omega])
-    return np.array(placements), np.array(twists)
+def points_of(poses, feet):
+    """World positions and velocities of the feet's points, p = o + R·r, ṗ = c + ω × R·r:
+    the rigid-body kinematics written independently of the kernel."""
+    positions, velocities = [], []
+    for ((ox, oy), rotation, (cx, cy), omega), points in zip(poses, feet, strict=True):
+        for local in points:
+            dx, dy = np.array(rotation) @ np.array(local)
+            positions.append((ox + dx, oy + dy))
+            velocities.append((cx - omega * dy, cy + omega * dx))
+    return np.array(positions), np.array(velocities)
 
 
 @pytest.mark.parametrize("clamp", [True, False])
 @pytest.mark.parametrize("friction", [None, 0.4])
-def test_kernel_equals_the_python_law(clamp, friction):
-    """Same operations in the same order: the kernel's forces, wrenches and anchors equal
-    the Python law's to the last bit, over 300 random steps that take points in and out
-    of contact, unloaded and slipping."""
+def test_kernel_follows_the_per_point_law(clamp, friction):
+    """Over 300 random steps that take points in and out of contact, unloaded and
+    slipping, the kernel's forces and anchors are those of step_contact_forces at the
+    points its kinematics should give, and its wrenches are Rᵀ·ΣF and Σ(d × F) at the
+    foot origin. Positions are formed in another order (o + R·r here): rounding of
+    O(1e3) N forces from O(1e-16) m differences, far below 1e-9 N; moments of O(1e2) N·m,
+    1e-9 N·m; anchors are positions, 1e-12 m."""
     rng = np.random.default_rng(21)
     feet = [rng.uniform(-0.05, 0.15, (4, 2)).tolist() for _ in range(2)]
     params = ContactParams(
         3e4, 5e4, 300.0, 700.0, clamp_adhesion=clamp, friction_coefficient=friction
     )
-    law = _make_planar_feet_law(params, feet)
     kernel = _kernels.planar_feet_contact()
     offsets = np.array([p for points in feet for p in points])
     first_point = np.array([0, 4, 8])
     state, reference = ContactState.initial(8), ContactState.initial(8)
     wrenches, forces = np.zeros((2, 6)), np.zeros((8, 2))
-    seen = {"contact": 0, "free": 0, "unloaded": 0}
+    seen = {"contact": 0, "free": 0, "unloaded": 0, "slipping": 0}
     for _ in range(300):
-        poses = random_poses(rng, 2)
-        placements, twists = as_pinocchio_rows(poses)
-        # The reference takes c in world axes; the kernel gets it back as R·(Rᵀ·c), which
-        # may differ in the last bit: give both the kernel's c.
-        for k, (r00, r10, _, r01, r11, *_rest) in enumerate(placements.tolist()):
-            l0, l1 = twists[k, 0], twists[k, 1]
-            poses[k] = (*poses[k][:6], r00 * l0 + r01 * l1, r10 * l0 + r11 * l1, poses[k][8])
-        expected_forces, expected_wrenches = law(poses, reference.anchor_x_m, reference.in_contact)
+        placements, twists, poses = random_feet(rng, 2)
+        position, velocity = points_of(poses, feet)
+        anchors_before = reference.anchor_x_m.copy()
+        expected = step_contact_forces(position, velocity, params, reference)
         kernel(
             placements, twists, offsets, first_point, state.anchor_x_m, state.in_contact,
             wrenches, forces, params.K_x_N_per_m, params.K_y_N_per_m, params.D_x_Ns_per_m,
             params.D_y_Ns_per_m, params.ground_height_m, clamp, friction is not None,
             friction or 0.0,
         )  # fmt: skip
-        np.testing.assert_array_equal(forces, np.array(expected_forces))
-        np.testing.assert_array_equal(wrenches[:, [0, 1, 5]], np.array(expected_wrenches))
+        np.testing.assert_allclose(forces, expected, rtol=0.0, atol=1e-9)
+        np.testing.assert_array_equal(state.in_contact, reference.in_contact)
+        np.testing.assert_allclose(state.anchor_x_m, reference.anchor_x_m, rtol=0.0, atol=1e-12)
+        for k, ((ox, oy), rotation, _, _) in enumerate(poses):
+            f = expected[4 * k : 4 * k + 4]
+            d = position[4 * k : 4 * k + 4] - (ox, oy)
+            np.testing.assert_allclose(
+                wrenches[k, :2], np.array(rotation).T @ f.sum(axis=0), rtol=0.0, atol=1e-9
+            )
+            moment = float(np.sum(d[:, 0] * f[:, 1] - d[:, 1] * f[:, 0]))
+            assert wrenches[k, 5] == pytest.approx(moment, abs=1e-9)
         np.testing.assert_array_equal(wrenches[:, 2:5], 0.0)
-        assert state == reference
-        seen["contact"] += int(state.in_contact.sum())
-        seen["free"] += int((~state.in_contact).sum())
-        seen["unloaded"] += int((state.in_contact & (forces[:, 1] == 0.0)).sum())
+        inside = reference.in_contact
+        seen["contact"] += int(inside.sum())
+        seen["free"] += int((~inside).sum())
+        seen["unloaded"] += int((inside & (expected[:, 1] == 0.0)).sum())
+        stuck = inside & (anchors_before != 0.0)
+        seen["slipping"] += int((stuck & (reference.anchor_x_m != anchors_before)).sum())
     # The draw exercises every branch it can reach.
     assert seen["contact"] > 100 and seen["free"] > 100
     assert (seen["unloaded"] > 0) == clamp
+    assert (seen["slipping"] > 0) == (friction is not None)
 
 
 def test_simulation_reads_and_writes_pinocchio_memory_in_place(monkeypatch):
