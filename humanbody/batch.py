@@ -228,7 +228,8 @@ class BatchResult:
 @dataclass(frozen=True)
 class _PlanarTree:
     """A planar-root body with revolute-Z joints and contact points, as the arrays of
-    :func:`humanbody._kernels.planar_tree_contact` (points in the geometry's order)."""
+    :func:`humanbody._kernels.planar_tree_contact` (from ``BodyModel.planar_chain``;
+    points in the geometry's order)."""
 
     parents: np.ndarray  # (njoints,) model.parents
     idx_q: np.ndarray  # (njoints,) first index in q of each joint
@@ -273,15 +274,16 @@ def _planar_tree(body_model: BodyModel) -> _PlanarTree:
         raise InputError(
             f"simulate_batch needs joint placements without rotation; these have one: {turned}"
         )
-    joints = range(model.njoints)
-    frames = [model.frames[f] for f in geometry.frame_ids]
+    chain = body_model.planar_chain  # the model's structure, read once per body
     return _PlanarTree(
-        parents=np.array(model.parents, dtype=np.int64),
-        idx_q=np.array([model.joints[j].idx_q if j else 0 for j in joints], dtype=np.int64),
-        idx_v=np.array([model.joints[j].idx_v if j else 0 for j in joints], dtype=np.int64),
-        offset_m=np.array([model.jointPlacements[j].translation[:2] for j in joints]),
-        point_joint=np.array([f.parentJoint for f in frames], dtype=np.int64),
-        point_offset_m=np.array([f.placement.translation[:2] for f in frames]).reshape(-1, 2),
+        parents=chain.parents,
+        idx_q=chain.idx_q,
+        idx_v=chain.idx_v,
+        offset_m=chain.offset_m,
+        point_joint=np.array(
+            [j for side in geometry.sides for j in chain.contact_joint_ids[side]], dtype=np.int64
+        ),
+        point_offset_m=np.concatenate([chain.contact_points_m[s] for s in geometry.sides]),
     )
 
 
