@@ -72,6 +72,7 @@ import math
 import time
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -951,22 +952,27 @@ def _divergence_error(t, v, a, tau, dt_s, hint) -> SimulationError:
     return SimulationError(f"state diverged at t = {t:.4f} s: {what}; {advice}")
 
 
-def _run_rk4(
-    body_model,
-    data,
-    q,
-    v,
-    steps,
-    dt_s,
-    record_every,
-    contact,
-    geometry,
-    state,
-    passive,
-    actuated,
-    hint,
-):
+class _Run(NamedTuple):
+    """What both integrator loops take besides the state: the body and its scratch data,
+    the steps, the contact and the compiled drives, and the divergence hint."""
+
+    body_model: BodyModel
+    data: pin.Data
+    steps: int
+    dt_s: float
+    record_every: int
+    contact: ContactParams | None
+    geometry: _ContactGeometry
+    state: ContactState | None
+    passive: list
+    actuated: list
+    hint: dict
+
+
+def _run_rk4(run: _Run, q: np.ndarray, v: np.ndarray):
     """The RK4 loop (module docstring): ([(t, q, v, a, tau, forces)] per sample, wall [s])."""
+    (body_model, data, steps, dt_s, record_every, contact, geometry, state, passive,
+     actuated, hint) = run  # fmt: skip
     model = body_model.model
     dynamics = _make_dynamics(body_model, data, contact, geometry, passive, actuated)
     integrate, d_difference = pin.integrate, pin.dDifference
@@ -1007,21 +1013,7 @@ def _run_rk4(
     return records, time.perf_counter() - start
 
 
-def _run_semi_implicit_euler(
-    body_model,
-    data,
-    q,
-    v,
-    steps,
-    dt_s,
-    record_every,
-    contact,
-    geometry,
-    state,
-    passive,
-    actuated,
-    hint,
-):
+def _run_semi_implicit_euler(run: _Run, q: np.ndarray, v: np.ndarray):
     """The semi-implicit Euler loop: ([(t, q, v, a, tau, forces)] per sample, wall [s]).
 
     This is the hot loop of ``humanbody bench``'s single step, written flat: from Python a
@@ -1034,6 +1026,8 @@ def _run_semi_implicit_euler(
     at recorded steps only. The arithmetic is that of :func:`_make_dynamics`, so the
     trajectory is the same to the last bit whatever ``record_every``.
     """
+    (body_model, data, steps, dt_s, record_every, contact, geometry, state, passive,
+     actuated, hint) = run  # fmt: skip
     model = body_model.model
     nv = model.nv
     aba, integrate, hypot = pin.aba, pin.integrate, math.hypot
@@ -1151,11 +1145,12 @@ def simulate(
         "args": (body_model, q.copy(), contact, geometry, springs),
     }
     data = model.createData()
-    run = _run_rk4 if integrator == "rk4" else _run_semi_implicit_euler
-    records, wall_s = run(
-        body_model, data, q, v, steps, dt_s, record_every, contact, geometry, state,
-        passive, actuated, hint,
+    loop = _run_rk4 if integrator == "rk4" else _run_semi_implicit_euler
+    setup = _Run(
+        body_model, data, steps, dt_s, record_every, contact, geometry, state, passive,
+        actuated, hint,
     )  # fmt: skip
+    records, wall_s = loop(setup, q, v)
     time_s, q_rec, v_rec, a_rec, tau_rec, force_rec = (
         np.array(c) for c in zip(*records, strict=True)
     )
