@@ -150,7 +150,7 @@ def _visual(segment: SegmentInertia, mesh_filename: str) -> yu.Visual:
 
 
 def _rounded(array: np.ndarray) -> np.ndarray:
-    # 12 significant digits: far below any physical meaning, and the text stays readable.
+    # 12 digits for the inertials the ellipsoids are computed from; the text gets 10.
     return np.array([float(f"{x:.12g}") for x in np.ravel(array)]).reshape(np.shape(array))
 
 
@@ -208,10 +208,33 @@ def build_urdf(
         filename_handler=yu.filename_handler_null,
     )
     # yourdfpy's write_xml_string drops its keyword arguments: serialise its tree here.
-    text = etree.tostring(
-        urdf.write_xml(), pretty_print=True, xml_declaration=True, encoding="UTF-8"
-    )
+    tree = urdf.write_xml()
+    _round_numeric_attributes(tree)
+    text = etree.tostring(tree, pretty_print=True, xml_declaration=True, encoding="UTF-8")
     return text.decode("utf-8")
+
+
+#: Significant digits of every number written into a URDF. Ten digits are 0.1 nm on a
+#: metre and 1e-10 of a mass: far below any physical meaning, yet coarse enough that the
+#: last-bit differences between builds of numpy/scipy (eigen-decompositions, rpy angles)
+#: do not change the text.
+URDF_SIGNIFICANT_DIGITS = 10
+_NUMERIC_ATTRIBUTES = frozenset(
+    {"xyz", "rpy", "scale", "value", "rgba", "effort", "velocity", "lower", "upper"}
+    | {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}
+)
+
+
+def _format_number(token: str) -> str:
+    value = float(f"{float(token):.{URDF_SIGNIFICANT_DIGITS}g}")
+    return repr(value + 0.0)  # + 0.0 turns -0.0 into 0.0
+
+
+def _round_numeric_attributes(tree) -> None:
+    for element in tree.iter():
+        for name, text in element.attrib.items():
+            if name in _NUMERIC_ATTRIBUTES:
+                element.set(name, " ".join(_format_number(t) for t in text.split()))
 
 
 def _build_robot(body: BodySegments, rotations: dict, mesh_filename: str) -> yu.Robot:

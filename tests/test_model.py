@@ -25,7 +25,7 @@ def test_total_mass(base, upper_body):
     expected = compute_body_segments(SUBJECT, upper_body=upper_body).total_mass_kg
     if upper_body:
         assert expected == pytest.approx(SUBJECT.body_mass_kg, rel=1e-12)
-    # The URDF stores 12 significant digits: 1e-9 relative is far above that rounding.
+    # The URDF stores 10 significant digits: 1e-9 relative is above that rounding.
     assert body.body_mass_kg == pytest.approx(expected, rel=1e-9)
 
 
@@ -36,9 +36,10 @@ def test_link_inertias_equal_the_tables():
         # The link's own inertia is on the joint just above it (the last axis of its joint).
         frame = body.model.frames[body.frame_id(name)]
         inertia = body.model.inertias[frame.parentJoint]
-        assert inertia.mass == pytest.approx(seg.mass_kg, rel=1e-11)
-        np.testing.assert_allclose(inertia.lever, seg.com_m, rtol=1e-10, atol=1e-13)
-        np.testing.assert_allclose(inertia.inertia, seg.inertia_kg_m2, rtol=1e-10, atol=1e-14)
+        # The URDF stores 10 significant digits: half a unit of the 10th is 5e-10 relative.
+        assert inertia.mass == pytest.approx(seg.mass_kg, rel=5e-10)
+        np.testing.assert_allclose(inertia.lever, seg.com_m, rtol=5e-10, atol=1e-13)
+        np.testing.assert_allclose(inertia.inertia, seg.inertia_kg_m2, rtol=5e-10, atol=1e-14)
 
 
 def _urdf_fk(urdf, names_to_values, link):

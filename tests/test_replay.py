@@ -232,7 +232,7 @@ def test_trajectory_is_validated(body_model, walk):
 
 def test_link_ellipsoids_are_the_segments_equivalent_ellipsoids(subject, body_model):
     # The model's joint inertias moved into each link frame must give back the segment
-    # inertias the URDF was built from (12 significant digits in the URDF text).
+    # inertias the URDF was built from (10 significant digits in the URDF text).
     body = compute_body_segments(subject)
     expected = {"pelvis": body.pelvis, **body.segments}
     for link, segment in expected.items():

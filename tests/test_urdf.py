@@ -19,14 +19,52 @@ def test_same_input_same_bytes():
     assert build_urdf(subject) == build_urdf(Subject("male", 80, 1.8))
 
 
+def _numbers_and_structure(text: str):
+    """(structure, numbers) of a URDF: every tag and attribute in order, numbers apart."""
+    from lxml import etree
+
+    from humanbody.urdf import _NUMERIC_ATTRIBUTES
+
+    structure, numbers = [], []
+    for element in etree.fromstring(text.encode("utf-8")).iter():
+        for name, value in element.attrib.items():
+            if name in _NUMERIC_ATTRIBUTES:
+                tokens = [float(t) for t in value.split()]
+                structure.append((element.tag, name, len(tokens)))
+                numbers.extend(tokens)
+            else:
+                structure.append((element.tag, name, value))
+    return structure, numbers
+
+
 @pytest.mark.parametrize(("stem", "subject"), list(shipped_subjects().items()))
 def test_checked_in_urdfs_are_up_to_date(stem, subject):
+    import numpy as np
+
     fix = "python -c 'import humanbody.subjects as s; s.write_shipped_urdfs(\"urdf\")'"
     path = URDF_DIR / f"{stem}.urdf"
-    assert path.read_text(encoding="utf-8") == build_urdf(subject), f"stale {path}: run {fix}"
+    stored, built = path.read_text(encoding="utf-8"), build_urdf(subject)
+    stored_structure, stored_numbers = _numbers_and_structure(stored)
+    built_structure, built_numbers = _numbers_and_structure(built)
+    assert stored_structure == built_structure, f"stale {path}: run {fix}"
+    # Numbers are written with 10 significant digits, so two builds of numpy/scipy whose
+    # last bits differ may round a value to neighbouring 10-digit numbers: 1e-9 relative
+    # (and 1e-12 absolute for angles that are zero up to rounding) is that and no more.
+    np.testing.assert_allclose(
+        built_numbers, stored_numbers, rtol=1e-9, atol=1e-12, err_msg=f"stale {path}: run {fix}"
+    )
     assert (URDF_DIR / "meshes" / "unit_sphere.obj").read_text() == unit_sphere_obj()
-    # Each shipped model loads with the subject's whole mass (12 significant digits stored).
+    # Each shipped model loads with the subject's whole mass (10 significant digits stored).
     assert load_model(path).body_mass_kg == pytest.approx(subject.body_mass_kg, rel=1e-9)
+
+
+def test_urdf_numbers_have_ten_significant_digits():
+    import re
+
+    text = build_urdf(shipped_subjects()["winter"])
+    for number in re.findall(r"-?\d+\.\d+(?:e-?\d+)?", text):
+        mantissa = number.lstrip("-").split("e")[0].replace(".", "").lstrip("0")
+        assert len(mantissa) <= 10, number
 
 
 def test_unit_sphere_is_a_unit_sphere():
@@ -102,5 +140,5 @@ def test_wahba_rotation_from_landmarks_reaches_the_model(tmp_path):
     path.write_text(build_urdf(subject, joint_rotations={"right_hip": hip}))
     body = load_model(path, base="fixed", sagittal=False)
     placement = body.model.jointPlacements[body.joint_id("right_hip")]
-    # Noise-free landmarks: Kabsch in double precision, then 12 significant digits in the URDF.
+    # Noise-free landmarks: Kabsch in double precision, then 10 significant digits in the URDF.
     np.testing.assert_allclose(placement.rotation, known, atol=1e-9)

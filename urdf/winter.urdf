@@ -2,15 +2,15 @@
 <robot name="humanbody_winter">
   <link name="pelvis">
     <inertial>
-      <origin xyz="-0.00625918982691 0.189590109914 -0.00122007079296" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="-0.006259189827 0.1895901099 -0.001220070793" rpy="0.0 0.0 0.0"/>
       <mass value="33.9066"/>
-      <inertia ixx="1.49675985561" ixy="0.16298390001" ixz="0.00740989066352" iyy="0.437697627765" iyz="-0.00518946203489" izz="1.37027122516"/>
+      <inertia ixx="1.496759856" ixy="0.1629839" ixz="0.007409890664" iyy="0.4376976278" iyz="-0.005189462035" izz="1.370271225"/>
     </inertial>
     <visual name="pelvis_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.1388851709034474 0.42748164626306884 0.20404526227336248"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.1388851709 0.4274816463 0.2040452623"/>
       </geometry>
-      <origin xyz="-0.00625918982691 0.189590109914 -0.00122007079296" rpy="0.006519390880216382 -0.0433148758880707 0.1490499008898029"/>
+      <origin xyz="-0.006259189827 0.1895901099 -0.001220070793" rpy="0.00651939088 -0.04331487589 0.1490499009"/>
       <material name="pelvis_colour"/>
     </visual>
   </link>
@@ -18,44 +18,44 @@
   <link name="right_hip_link2"/>
   <link name="right_thigh">
     <inertial>
-      <origin xyz="-0.024178 -0.118378 0.002826" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="-0.024178 -0.118378 0.002826" rpy="0.0 0.0 0.0"/>
       <mass value="8.2782"/>
-      <inertia ixx="0.0784365708319" ixy="0.00399936729528" ixz="-0.00032647896288" iyy="0.0294647263999" iyz="-0.00399936729528" izz="0.0835786144973"/>
+      <inertia ixx="0.07843657083" ixy="0.003999367295" ixz="-0.0003264789629" iyy="0.0294647264" iyz="-0.003999367295" izz="0.0835786145"/>
     </inertial>
     <visual name="right_thigh_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.10150840758082252 0.2009951342036945 0.08440114464175481"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.1015084076 0.2009951342 0.08440114464"/>
       </geometry>
-      <origin xyz="-0.024178 -0.118378 0.002826" rpy="0.07280263125035824 -0.12377479384096145 0.07100719304240603"/>
+      <origin xyz="-0.024178 -0.118378 0.002826" rpy="0.07280263125 -0.1237747938 0.07100719304"/>
       <material name="right_thigh_colour"/>
     </visual>
   </link>
   <link name="right_shank">
     <inertial>
-      <origin xyz="-0.0206829 -0.1705284 0.0130851" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="-0.0206829 -0.1705284 0.0130851" rpy="0.0 0.0 0.0"/>
       <mass value="2.5515"/>
-      <inertia ixx="0.0356403811322" ixy="0.000181838679246" ixz="4.54596698115e-05" iyy="0.00454596698115" iyz="0.00163654811321" izz="0.0356403811322"/>
+      <inertia ixx="0.03564038113" ixy="0.0001818386792" ixz="4.545966981e-05" iyy="0.004545966981" iyz="0.001636548113" izz="0.03564038113"/>
     </inertial>
     <visual name="right_shank_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.06711969881504304 0.25604325982866766 0.06506167917642398"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.06711969882 0.2560432598 0.06506167918"/>
       </geometry>
-      <origin xyz="-0.0206829 -0.1705284 0.0130851" rpy="-0.05840459383548888 0.4561392282625992 -0.01999488625483296"/>
+      <origin xyz="-0.0206829 -0.1705284 0.0130851" rpy="-0.05840459384 0.4561392283 -0.01999488625"/>
       <material name="right_shank_colour"/>
     </visual>
   </link>
   <link name="right_ankle_link"/>
   <link name="right_foot">
     <inertial>
-      <origin xyz="0.0446558 -0.0361221 0.0064295" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="0.0446558 -0.0361221 0.0064295" rpy="0.0 0.0 0.0"/>
       <mass value="0.567"/>
-      <inertia ixx="0.000446307890112" ixy="-0.000174339019575" ixz="6.2762047047e-05" iyy="0.00201535906629" iyz="-1.9371002175e-05" izz="0.0019371002175"/>
+      <inertia ixx="0.0004463078901" ixy="-0.0001743390196" ixz="6.276204705e-05" iyy="0.002015359066" iyz="-1.937100217e-05" izz="0.001937100217"/>
     </inertial>
     <visual name="right_foot_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.12509665183276517 0.037350028148705666 0.048484225166914294"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.1250966518 0.03735002815 0.04848422517"/>
       </geometry>
-      <origin xyz="0.0446558 -0.0361221 0.0064295" rpy="-0.25111921940548865 0.03984476470701895 0.10868799912571163"/>
+      <origin xyz="0.0446558 -0.0361221 0.0064295" rpy="-0.2511192194 0.03984476471 0.1086879991"/>
       <material name="right_foot_colour"/>
     </visual>
   </link>
@@ -67,44 +67,44 @@
   <link name="left_hip_link2"/>
   <link name="left_thigh">
     <inertial>
-      <origin xyz="-0.024178 -0.118378 -0.002826" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="-0.024178 -0.118378 -0.002826" rpy="0.0 0.0 0.0"/>
       <mass value="8.2782"/>
-      <inertia ixx="0.0784365708319" ixy="0.00399936729528" ixz="0.00032647896288" iyy="0.0294647263999" iyz="0.00399936729528" izz="0.0835786144973"/>
+      <inertia ixx="0.07843657083" ixy="0.003999367295" ixz="0.0003264789629" iyy="0.0294647264" iyz="0.003999367295" izz="0.0835786145"/>
     </inertial>
     <visual name="left_thigh_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.10150840758082252 0.2009951342036945 0.08440114464175481"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.1015084076 0.2009951342 0.08440114464"/>
       </geometry>
-      <origin xyz="-0.024178 -0.118378 -0.002826" rpy="-0.07280263125035824 0.12377479384096145 0.07100719304240603"/>
+      <origin xyz="-0.024178 -0.118378 -0.002826" rpy="-0.07280263125 0.1237747938 0.07100719304"/>
       <material name="left_thigh_colour"/>
     </visual>
   </link>
   <link name="left_shank">
     <inertial>
-      <origin xyz="-0.0206829 -0.1705284 -0.0130851" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="-0.0206829 -0.1705284 -0.0130851" rpy="0.0 0.0 0.0"/>
       <mass value="2.5515"/>
-      <inertia ixx="0.0356403811322" ixy="0.000181838679246" ixz="-4.54596698115e-05" iyy="0.00454596698115" iyz="-0.00163654811321" izz="0.0356403811322"/>
+      <inertia ixx="0.03564038113" ixy="0.0001818386792" ixz="-4.545966981e-05" iyy="0.004545966981" iyz="-0.001636548113" izz="0.03564038113"/>
     </inertial>
     <visual name="left_shank_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.06711969881504304 0.25604325982866766 0.06506167917642398"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.06711969882 0.2560432598 0.06506167918"/>
       </geometry>
-      <origin xyz="-0.0206829 -0.1705284 -0.0130851" rpy="0.05840459383548888 -0.4561392282625992 -0.01999488625483296"/>
+      <origin xyz="-0.0206829 -0.1705284 -0.0130851" rpy="0.05840459384 -0.4561392283 -0.01999488625"/>
       <material name="left_shank_colour"/>
     </visual>
   </link>
   <link name="left_ankle_link"/>
   <link name="left_foot">
     <inertial>
-      <origin xyz="0.0446558 -0.0361221 -0.0064295" rpy="0.0 -0.0 0.0"/>
+      <origin xyz="0.0446558 -0.0361221 -0.0064295" rpy="0.0 0.0 0.0"/>
       <mass value="0.567"/>
-      <inertia ixx="0.000446307890112" ixy="-0.000174339019575" ixz="-6.2762047047e-05" iyy="0.00201535906629" iyz="1.9371002175e-05" izz="0.0019371002175"/>
+      <inertia ixx="0.0004463078901" ixy="-0.0001743390196" ixz="-6.276204705e-05" iyy="0.002015359066" iyz="1.937100217e-05" izz="0.001937100217"/>
     </inertial>
     <visual name="left_foot_ellipsoid">
       <geometry>
-        <mesh filename="meshes/unit_sphere.obj" scale="0.12509665183276517 0.037350028148705666 0.048484225166914294"/>
+        <mesh filename="meshes/unit_sphere.obj" scale="0.1250966518 0.03735002815 0.04848422517"/>
       </geometry>
-      <origin xyz="0.0446558 -0.0361221 -0.0064295" rpy="0.25111921940548865 -0.03984476470701895 0.10868799912571163"/>
+      <origin xyz="0.0446558 -0.0361221 -0.0064295" rpy="0.2511192194 -0.03984476471 0.1086879991"/>
       <material name="left_foot_colour"/>
     </visual>
   </link>
@@ -115,126 +115,126 @@
   <joint name="right_hip" type="revolute">
     <parent link="pelvis"/>
     <child link="right_hip_link1"/>
-    <origin xyz="0.0 -0.103677018634 0.0830191304348" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 -0.1036770186 0.08301913043" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.523598775598" upper="2.094395102393"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.5235987756" upper="2.094395102"/>
   </joint>
   <joint name="right_hip_adduction" type="revolute">
     <parent link="right_hip_link1"/>
     <child link="right_hip_link2"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.785398163397" upper="0.523598775598"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.7853981634" upper="0.5235987756"/>
   </joint>
   <joint name="right_hip_rotation" type="revolute">
     <parent link="right_hip_link2"/>
     <child link="right_thigh"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 1.0 0.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.785398163397" upper="0.785398163397"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.7853981634" upper="0.7853981634"/>
   </joint>
   <joint name="right_knee" type="revolute">
     <parent link="right_thigh"/>
     <child link="right_shank"/>
-    <origin xyz="0.0 -0.314 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 -0.314 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-2.356194490192" upper="0.174532925199"/>
+    <limit effort="500.0" velocity="30.0" lower="-2.35619449" upper="0.1745329252"/>
   </joint>
   <joint name="right_ankle" type="revolute">
     <parent link="right_shank"/>
     <child link="right_ankle_link"/>
-    <origin xyz="0.0 -0.4221 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 -0.4221 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.872664625997" upper="0.349065850399"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.872664626" upper="0.3490658504"/>
   </joint>
   <joint name="right_ankle_inversion" type="revolute">
     <parent link="right_ankle_link"/>
     <child link="right_foot"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="1.0 0.0 0.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.261799387799" upper="0.610865238198"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.2617993878" upper="0.6108652382"/>
   </joint>
   <joint name="right_sole_0_heel_joint" type="fixed">
     <parent link="right_foot"/>
     <child link="right_sole_0_heel"/>
-    <origin xyz="-0.0596 -0.0607 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="-0.0596 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="right_sole_1_joint" type="fixed">
     <parent link="right_foot"/>
     <child link="right_sole_1"/>
-    <origin xyz="0.01935 -0.0607 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.01935 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="right_sole_2_joint" type="fixed">
     <parent link="right_foot"/>
     <child link="right_sole_2"/>
-    <origin xyz="0.0983 -0.0607 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0983 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="right_sole_3_toe_joint" type="fixed">
     <parent link="right_foot"/>
     <child link="right_sole_3_toe"/>
-    <origin xyz="0.1684 -0.0607 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.1684 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="left_hip" type="revolute">
     <parent link="pelvis"/>
     <child link="left_hip_link1"/>
-    <origin xyz="0.0 -0.103677018634 -0.0830191304348" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 -0.1036770186 -0.08301913043" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.523598775598" upper="2.094395102393"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.5235987756" upper="2.094395102"/>
   </joint>
   <joint name="left_hip_adduction" type="revolute">
     <parent link="left_hip_link1"/>
     <child link="left_hip_link2"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="-1.0 0.0 0.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.785398163397" upper="0.523598775598"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.7853981634" upper="0.5235987756"/>
   </joint>
   <joint name="left_hip_rotation" type="revolute">
     <parent link="left_hip_link2"/>
     <child link="left_thigh"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 -1.0 0.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.785398163397" upper="0.785398163397"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.7853981634" upper="0.7853981634"/>
   </joint>
   <joint name="left_knee" type="revolute">
     <parent link="left_thigh"/>
     <child link="left_shank"/>
-    <origin xyz="0.0 -0.314 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 -0.314 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-2.356194490192" upper="0.174532925199"/>
+    <limit effort="500.0" velocity="30.0" lower="-2.35619449" upper="0.1745329252"/>
   </joint>
   <joint name="left_ankle" type="revolute">
     <parent link="left_shank"/>
     <child link="left_ankle_link"/>
-    <origin xyz="0.0 -0.4221 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 -0.4221 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.872664625997" upper="0.349065850399"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.872664626" upper="0.3490658504"/>
   </joint>
   <joint name="left_ankle_inversion" type="revolute">
     <parent link="left_ankle_link"/>
     <child link="left_foot"/>
-    <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
     <axis xyz="-1.0 0.0 0.0"/>
-    <limit effort="500.0" velocity="30.0" lower="-0.261799387799" upper="0.610865238198"/>
+    <limit effort="500.0" velocity="30.0" lower="-0.2617993878" upper="0.6108652382"/>
   </joint>
   <joint name="left_sole_0_heel_joint" type="fixed">
     <parent link="left_foot"/>
     <child link="left_sole_0_heel"/>
-    <origin xyz="-0.0596 -0.0607 -0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="-0.0596 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="left_sole_1_joint" type="fixed">
     <parent link="left_foot"/>
     <child link="left_sole_1"/>
-    <origin xyz="0.01935 -0.0607 -0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.01935 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="left_sole_2_joint" type="fixed">
     <parent link="left_foot"/>
     <child link="left_sole_2"/>
-    <origin xyz="0.0983 -0.0607 -0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0983 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <joint name="left_sole_3_toe_joint" type="fixed">
     <parent link="left_foot"/>
     <child link="left_sole_3_toe"/>
-    <origin xyz="0.1684 -0.0607 -0.0" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.1684 -0.0607 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <material name="pelvis_colour">
     <color rgba="0.55 0.55 0.6 1.0"/>
