@@ -12,6 +12,7 @@ __all__ = [
     "FitError",
     "HumanbodyError",
     "InputError",
+    "MissingDependencyError",
     "ModelError",
     "ReplayError",
     "SimulationError",
@@ -44,3 +45,8 @@ class FitError(HumanbodyError):
 
 class ReplayError(HumanbodyError):
     """The meshcat replay could not be served or written."""
+
+
+class MissingDependencyError(HumanbodyError, ImportError):
+    """An optional package that a feature needs is not installed; the message says what
+    to install."""
