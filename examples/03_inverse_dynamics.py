@@ -12,6 +12,7 @@ from humanbody.compare import compute_metrics, winter_reference
 from humanbody.fit import fit_contact
 from humanbody.gait import load_winter
 from humanbody.inverse import inverse_dynamics
+from humanbody.io.winter import load_winter_trial
 from humanbody.model import load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import winter_stride_trajectory
@@ -23,7 +24,9 @@ def main() -> None:
     stride = winter_stride_trajectory(body, gait)
     reference = winter_reference(gait, stride)
 
-    measured = compute_metrics(inverse_dynamics(body, stride, measured_grf=gait), reference)
+    measured = compute_metrics(
+        inverse_dynamics(body, stride, measured_grf=load_winter_trial(body, gait)), reference
+    )
     print("Winter's measured GRF at his CoP, right stance:")
     for joint in ("ankle", "knee", "hip"):
         rmse, r = measured[f"{joint}_moment_rmse_Nm_per_kg"], measured[f"{joint}_moment_r"]

@@ -427,6 +427,7 @@ def run_inverse(args: argparse.Namespace) -> int:
     from .compare import compute_metrics, plot_ground_reactions, plot_joint_torques
     from .fit import fit_contact
     from .inverse import inverse_dynamics
+    from .io.winter import load_winter_trial
     from .model import load_model
     from .subjects import winter_subject
     from .trajectory import winter_stride_trajectory
@@ -438,6 +439,7 @@ def run_inverse(args: argparse.Namespace) -> int:
             " vertical_exponent is used"
         )
     gait, body, trajectory, reference = _setup(args)
+    subject = winter_subject(bsip=args.bsip)
     if args.params is not None:
         contact, offsets = _read_params(args.params)
         fit = None
@@ -447,7 +449,9 @@ def run_inverse(args: argparse.Namespace) -> int:
     result = inverse_dynamics(
         body, trajectory, contact, sole_offsets_m=offsets, left_foot=args.left_foot
     )
-    measured = inverse_dynamics(body, trajectory, measured_grf=gait)
+    measured = inverse_dynamics(
+        body, trajectory, measured_grf=load_winter_trial(body, gait, subject=subject)
+    )
     document = {
         "params": _params_of(contact, offsets),
         "metrics": compute_metrics(result, reference),
@@ -455,9 +459,12 @@ def run_inverse(args: argparse.Namespace) -> int:
     }
     # Winter's own leg parameters with his measured reaction: the model check of A.5.
     other = "winter1990" if args.bsip == "dumas2007" else "dumas2007"
-    other_body = load_model(winter_subject(bsip=other))
+    other_subject = winter_subject(bsip=other)
+    other_body = load_model(other_subject)
     other_run = inverse_dynamics(
-        other_body, winter_stride_trajectory(other_body, gait), measured_grf=gait
+        other_body,
+        winter_stride_trajectory(other_body, gait),
+        measured_grf=load_winter_trial(other_body, gait, subject=other_subject),
     )
     document[f"metrics_measured_grf_{other}_bsip"] = _moment_metrics(
         compute_metrics(other_run, reference)

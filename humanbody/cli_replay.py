@@ -29,7 +29,6 @@ from .exceptions import HumanbodyError, InputError
 from .model import load_model
 from .replay import demo_trajectory, serve_replay, write_replay_html
 from .subjects import dumas_mean_subject, winter_subject
-from .trajectory import winter_stride_trajectory
 
 __all__ = ["MOTIONS", "SUBJECTS", "add_arguments", "main", "run", "subject_named"]
 
@@ -114,15 +113,15 @@ def run(args: argparse.Namespace) -> int:
             )
         body_model = load_model(subject_named(args.subject))
         if motion == "winter":
-            from .gait import load_winter
             from .inverse import inverse_dynamics
+            from .io.winter import load_winter_trial
             from .replay import replay_from_inverse
 
             # Winter's stride with his measured ground reaction (right foot, and the left by
             # half-stride symmetry), drawn at his centre of pressure.
-            gait = load_winter()
-            stride = winter_stride_trajectory(body_model, gait)
-            measured = inverse_dynamics(body_model, stride, measured_grf=gait)
+            trial = load_winter_trial(body_model, subject=subject_named(args.subject))
+            stride = trial.trajectory
+            measured = inverse_dynamics(body_model, stride, measured_grf=trial)
             trajectory = replay_from_inverse(body_model, stride, measured)
         else:
             trajectory = demo_trajectory(body_model)

@@ -15,7 +15,9 @@ The ground reactions come from one of:
 
 * the soft contact of :mod:`humanbody.contact` (the paper's equations 1 and 2) at the four
   sole points of each foot, optionally displaced in the foot SCS by ``sole_offsets_m``;
-* Winter's measured ground reaction at his centre of pressure (``measured_grf``), which
+* a trial's measured ground reactions (``measured_grf``, a :class:`~humanbody.trial.Trial`
+  or its per-foot :class:`~humanbody.trial.FootReaction`), each foot's force at its
+  centre of pressure with its free moment (:func:`compute_measured_reactions`), which
   checks the model, the trajectory and the signs independently of any contact model;
 * nothing (``contact=None`` and ``measured_grf=None``): the root residual then carries the
   whole ground reaction.
@@ -41,13 +43,8 @@ Two choices beyond the paper, both about the stride being one of a periodic walk
   rigid translation. ``left_foot="model"`` evaluates it on the model's own left foot.
   The centre of pressure is reported where the forces act on the model.
 
-Measured ground reaction (Winter's table A.5) on the right foot acts at (CoP x, y = 0),
-the force-plate surface. The left foot gets the same reaction half a stride later
-(:func:`humanbody.gait.shift_half_stride`, linear, ``detrend=False``: a force that drops
-to zero must not ring, and the last sample, frame 97, reads 0 only because the next
-stance was not recorded, so the period closes on frame 28's value), applied at the same
-place relative to its ankle. The same closure is used for the right foot's own frame 97
-(100 % of the cycle is the next heel contact, 0 % again).
+How a dataset's reactions are made (Winter's half-stride left foot, for one) is its
+loader's business (:mod:`humanbody.io.winter`, :mod:`humanbody.io.opensim_trial`).
 """
 
 from __future__ import annotations
@@ -55,6 +52,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -67,9 +65,12 @@ from .contact import (
     compute_contact_forces,
 )
 from .exceptions import InputError, ModelError
-from .gait import WinterGait, shift_half_stride
+from .gait import shift_half_stride
 from .model import BodyModel, PlanarChain
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from .trial import FootReaction, Trial
 
 __all__ = [
     "FOOT_SIDES",
@@ -415,6 +416,17 @@ def _generalized_point_forces(
     return tau
 
 
+def _carrier_columns(chain: PlanarChain, body: BodyModel, side: str) -> list[int]:
+    """Velocity columns of the rotational joints that carry a foot (root rotation too)."""
+    joint = body.model.frames[body.frame_id(f"{side}_foot")].parentJoint
+    columns = []
+    while joint > _ROOT_JOINT_ID:
+        columns.append(int(chain.idx_v[joint]))
+        joint = int(chain.parents[joint])
+    columns.append(int(chain.idx_v[_ROOT_JOINT_ID]) + 2)
+    return columns
+
+
 def _check_inputs(body: BodyModel, trajectory: Trajectory) -> None:
     if not isinstance(body, BodyModel):
         raise InputError(f"body must be a humanbody BodyModel, got {type(body).__name__}")
@@ -576,61 +588,74 @@ class InverseDynamicsResult:
         return int(self.time_s.shape[0])
 
 
+def _measured_reactions(measured_grf: object) -> Mapping[str, FootReaction]:
+    from .trial import FootReaction, Trial
+
+    if isinstance(measured_grf, Trial):
+        return measured_grf.reactions
+    if isinstance(measured_grf, Mapping) and all(
+        isinstance(measured_grf.get(side), FootReaction) for side in FOOT_SIDES
+    ):
+        return measured_grf
+    hint = (
+        "; Winter's tables become a trial with humanbody.load_winter_trial()"
+        if type(measured_grf).__name__ == "WinterGait"
+        else ""
+    )
+    raise InputError(
+        "measured_grf must be a humanbody Trial or a mapping 'right'/'left' → FootReaction,"
+        f" got {type(measured_grf).__name__}{hint}"
+    )
+
+
 def compute_measured_reactions(
-    gait: WinterGait, trajectory: Trajectory, kinematics: StrideKinematics
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Winter's ground reaction on the right foot and its half-stride shift on the left.
+    reactions: Mapping[str, FootReaction], kinematics: StrideKinematics
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Where and what each foot's measured reaction acts on the model.
+
+    The force is applied as measured (its x and y). The point: the world centre of
+    pressure, or, when the reaction carries the measured foot's pose, the point at the same
+    place relative to the model's foot as the centre of pressure was relative to the
+    measured foot (p = o + R(θ)·R(θ_measured)ᵀ·(cop − o_measured)): the planar model's
+    foot, on a chain of fixed lengths, is not exactly where the measured one was, and the
+    lever arms about the joints are what the moments are made of. The free moment's Z part
+    acts on the foot as a couple.
 
     Args:
-        gait: Winter's data (table A.5 reactions and centre of pressure).
-        trajectory: A trajectory sampled at Winter's frames (``trajectory.frame``) over one
-            cycle.
-        kinematics: Its kinematics (for the left foot's ankle).
+        reactions: ``"right"``/``"left"`` → the measured reaction, one row per sample.
+        kinematics: The motion's kinematics (the model's feet).
 
     Returns:
-        Per foot: the world force [N] (n, 2) and its world point of application [m]
-        (n, 2) (NaN where unloaded).
+        Per foot: the world force [N] (n, 2), its world point of application [m] (n, 2)
+        (the foot's origin where unloaded, with a zero force) and the couple about +Z
+        [N·m] (n,).
     """
-    if not isinstance(gait, WinterGait):
-        raise InputError(f"measured_grf must be a WinterGait, got {type(gait).__name__}")
-    if trajectory.frame is None:
-        raise InputError(
-            "measured_grf needs a trajectory sampled at Winter's frames (trajectory.frame"
-            " is None, e.g. a resampled cycle)"
-        )
-    rows = np.asarray(trajectory.frame, dtype=int) - int(gait.frame[0])
-    if rows.min() < 0 or rows.max() >= gait.n_frames:
-        raise InputError(
-            f"trajectory.frame runs from {trajectory.frame[0]} to {trajectory.frame[-1]},"
-            f" outside Winter's frames {gait.frame[0]}..{gait.frame[-1]}"
-        )
-    if not _spans_one_cycle(kinematics.cycle_pct):
-        raise InputError("measured_grf needs a trajectory over one cycle (cycle_pct 0 → 100)")
-    force = np.array(gait.reactions.grf_in_world_N[rows], dtype=float)
-    cop = np.array(gait.reactions.cop_x_m[rows], dtype=float)
-    ankle = kinematics.applied_motion["right"].origin_m
-    # 100 % is the next heel contact: the period closes on the first sample, the centre
-    # of pressure at the same place under the (displaced) foot.
-    force[-1] = force[0]
-    cop[-1] = cop[0] + ankle[-1, 0] - ankle[0, 0]
-    loaded = force[:, 1] > 0.0
-    if not loaded.any():
-        raise InputError("measured_grf has no loaded frame over the trajectory")
-    relative = np.stack([cop - ankle[:, 0], -ankle[:, 1]], axis=1)
-    # Hold the edge values so that the linear shift never interpolates towards NaN.
-    index = np.where(loaded, np.arange(len(cop)), -1)
-    index = np.maximum.accumulate(index)
-    first = int(np.argmax(loaded))
-    index = np.where(index < 0, first, index)
-    filled = relative[index]
-    left_force = shift_half_stride(force, method="linear", detrend=False)
-    left_relative = shift_half_stride(filled, method="linear", detrend=False)
-    left_ankle = kinematics.applied_motion["left"].origin_m
-    point = {
-        "right": np.where(loaded[:, None], np.stack([cop, np.zeros_like(cop)], 1), np.nan),
-        "left": np.where((left_force[:, 1] > 0.0)[:, None], left_ankle + left_relative, np.nan),
-    }
-    return {"right": force, "left": left_force}, point
+    n = kinematics.n_samples
+    force, point, couple = {}, {}, {}
+    for side in FOOT_SIDES:
+        reaction = reactions[side]
+        if reaction.n_samples != n:
+            raise InputError(
+                f"measured_grf[{side!r}] has {reaction.n_samples} samples, the motion {n}"
+            )
+        f = np.array(reaction.force_in_world_N[:, :2])
+        cop = np.array(reaction.cop_in_world_m[:, :2])
+        foot = kinematics.applied_motion[side]
+        unloaded = ~np.all(np.isfinite(cop), axis=1)
+        cop[unloaded] = foot.origin_m[unloaded]
+        if reaction.measured_foot is not None:
+            measured = reaction.measured_foot
+            turn = foot.pitch_rad - measured.pitch_rad
+            r = cop - measured.origin_in_world_m
+            cos, sin = np.cos(turn), np.sin(turn)
+            cop = foot.origin_m + np.stack(
+                [cos * r[:, 0] - sin * r[:, 1], sin * r[:, 0] + cos * r[:, 1]], axis=1
+            )
+            cop[unloaded] = foot.origin_m[unloaded]
+        f[unloaded] = 0.0
+        force[side], point[side] = f, cop
+        couple[side] = np.where(unloaded, 0.0, reaction.moment_in_world_Nm[:, 2])
+    return force, point, couple
 
 
 def inverse_dynamics(
@@ -639,7 +664,7 @@ def inverse_dynamics(
     contact: ContactParams | None = None,
     *,
     sole_offsets_m: np.ndarray | None = None,
-    measured_grf: WinterGait | None = None,
+    measured_grf: Trial | Mapping[str, FootReaction] | None = None,
     left_foot: str = "shifted_right",
     periodic: bool | None = None,
 ) -> InverseDynamicsResult:
@@ -651,7 +676,9 @@ def inverse_dynamics(
         contact: Soft-contact constants; mutually exclusive with ``measured_grf``.
         sole_offsets_m: Offsets of the 4 sole points (heel → toe) in the foot SCS [m],
             shape (4, 2) for (x, y) or (4,) for y only; the same on both feet.
-        measured_grf: Winter's data, to apply his measured reaction (module docstring).
+        measured_grf: A trial (its measured reactions) or a mapping ``"right"``/``"left"`` →
+            :class:`~humanbody.trial.FootReaction`: apply the measured reactions
+            (:func:`compute_measured_reactions`) instead of a contact model.
         left_foot: ``"shifted_right"`` (default) or ``"model"`` (module docstring).
         periodic: Warm-up stride for the contact anchors; default when the trajectory
             spans one cycle.
@@ -672,6 +699,7 @@ def inverse_dynamics(
     model, chain = body.model, body.planar_chain
     local = kin.sole_points_m + offsets
     contact_forces = None
+    couple: dict[str, np.ndarray] = {}
     if contact is not None:
         source = "contact"
         positions, velocities = zip(
@@ -696,11 +724,9 @@ def inverse_dynamics(
         ground_y = contact.ground_height_m
     elif measured_grf is not None:
         source = "measured_grf"
-        force, point = compute_measured_reactions(measured_grf, trajectory, kin)
-        at = np.stack([point["right"], point["left"]], axis=1)  # (n, 2 feet, 2)
-        unloaded = np.isnan(at)
-        point_force = np.where(unloaded, 0.0, np.stack([force["right"], force["left"]], axis=1))
-        point_position = np.where(unloaded, 0.0, at)
+        force, point, couple = compute_measured_reactions(_measured_reactions(measured_grf), kin)
+        point_force = np.stack([force["right"], force["left"]], axis=1)  # (n, 2 feet, 2)
+        point_position = np.stack([point["right"], point["left"]], axis=1)
         carriers = [model.frames[body.frame_id(f"{s}_foot")].parentJoint for s in FOOT_SIDES]
         ground_y = 0.0
     else:
@@ -716,6 +742,10 @@ def inverse_dynamics(
     tau = kin.tau_free - _generalized_point_forces(
         chain, model.nv, origins, kin.root_pitch_rad, carriers, point_position, point_force
     )
+    for side, value in couple.items():
+        # A couple about +Z on the foot is the same generalized force on every joint that
+        # carries the foot, the planar root's rotation included.
+        tau[:, _carrier_columns(chain, body, side)] -= value[:, None]
     n_points = len(carriers)
 
     per_side = n_points // 2 if n_points else 0

@@ -1111,12 +1111,12 @@ def _initial_params(
     N·m/rad, d = 0, θ₀ = Winter's mean angle) for a spring beside a step torque. Zero
     torques when no measured reaction fits the trajectory."""
     from .inverse import inverse_dynamics
+    from .io.winter import load_winter_trial
 
     body, config = problem.body, problem.config
     try:
-        torques = inverse_dynamics(
-            body, trajectory, measured_grf=gait or load_winter()
-        ).joint_torque_Nm
+        reactions = load_winter_trial(body, gait or load_winter()).reactions
+        torques = inverse_dynamics(body, trajectory, measured_grf=reactions).joint_torque_Nm
     except InputError:
         torques = None
     time_s = np.asarray(trajectory.time_s) - problem.t0_s

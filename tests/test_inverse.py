@@ -16,6 +16,7 @@ from humanbody.contact import ContactParams, point_forces_to_joint_forces
 from humanbody.exceptions import InputError
 from humanbody.gait import load_winter, shift_half_stride
 from humanbody.inverse import JOINT_NAMES, compute_stride_kinematics, inverse_dynamics
+from humanbody.io.winter import load_winter_trial
 from humanbody.model import GRAVITY_M_S2, load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import resample_trajectory, winter_stride_trajectory
@@ -54,7 +55,9 @@ def test_measured_grf_reproduces_winter_moments_with_his_bsip(gait, winter_bsip)
     at 0.007-0.008 N·m/kg; 0.015 leaves room for the platform's rounding, 0.03 is the
     issue's target."""
     body, trajectory, reference = winter_bsip
-    metrics = compute_metrics(inverse_dynamics(body, trajectory, measured_grf=gait), reference)
+    metrics = compute_metrics(
+        inverse_dynamics(body, trajectory, measured_grf=load_winter_trial(body, gait)), reference
+    )
     for joint in ("ankle", "knee", "hip"):
         assert metrics[f"{joint}_moment_rmse_Nm_per_kg"] <= 0.015, joint
         assert metrics[f"{joint}_moment_r"] >= 0.999, joint
@@ -66,7 +69,9 @@ def test_measured_grf_moments_with_dumas_bsip(gait, setup):
     N·m/kg, the hip, which integrates thigh and shank inertia, within 0.06 (0.050
     measured); the shapes agree to r >= 0.995."""
     body, trajectory, reference = setup
-    metrics = compute_metrics(inverse_dynamics(body, trajectory, measured_grf=gait), reference)
+    metrics = compute_metrics(
+        inverse_dynamics(body, trajectory, measured_grf=load_winter_trial(body, gait)), reference
+    )
     assert metrics["ankle_moment_rmse_Nm_per_kg"] <= 0.03
     assert metrics["knee_moment_rmse_Nm_per_kg"] <= 0.03
     assert metrics["hip_moment_rmse_Nm_per_kg"] <= 0.06
@@ -76,7 +81,7 @@ def test_measured_grf_moments_with_dumas_bsip(gait, setup):
 
 def test_measured_grf_is_applied_where_winter_measured_it(gait, setup):
     body, trajectory, reference = setup
-    result = inverse_dynamics(body, trajectory, measured_grf=gait)
+    result = inverse_dynamics(body, trajectory, measured_grf=load_winter_trial(body, gait))
     rows = gait.stride_slice
     stance = reference.stance
     np.testing.assert_array_equal(
@@ -189,15 +194,19 @@ def test_warm_up_anchors_the_left_foot_before_the_first_sample(setup):
 def test_bad_inputs_raise_input_errors(gait, setup):
     body, trajectory, _ = setup
     with pytest.raises(InputError, match="either contact or measured_grf"):
-        inverse_dynamics(body, trajectory, CONTACT, measured_grf=gait)
+        inverse_dynamics(body, trajectory, CONTACT, measured_grf=load_winter_trial(body, gait))
     with pytest.raises(InputError, match="sole_offsets_m"):
         inverse_dynamics(body, trajectory, CONTACT, sole_offsets_m=np.zeros(3))
     with pytest.raises(InputError, match="left_foot"):
         inverse_dynamics(body, trajectory, CONTACT, left_foot="mirror")
     with pytest.raises(InputError, match="contact must be"):
         inverse_dynamics(body, trajectory, {"K": 1.0})
-    with pytest.raises(InputError, match="Winter's frames"):
-        inverse_dynamics(body, resample_trajectory(trajectory), measured_grf=gait)
+    with pytest.raises(InputError, match="has 70 samples, the motion 101"):
+        inverse_dynamics(
+            body, resample_trajectory(trajectory), measured_grf=load_winter_trial(body, gait)
+        )
+    with pytest.raises(InputError, match="load_winter_trial"):
+        inverse_dynamics(body, trajectory, measured_grf=gait)
     free = load_model(winter_subject(), base="free-flyer")
     with pytest.raises(InputError, match="planar"):
         inverse_dynamics(free, trajectory)
@@ -335,7 +344,7 @@ def test_torques_match_rnea_with_external_forces(gait, setup, source):
         local = np.column_stack([np.tile(local, (2, 1)), np.zeros(len(frames))])
         force = result.contact_forces.force_N
     else:
-        result = inverse_dynamics(body, trajectory, measured_grf=gait)
+        result = inverse_dynamics(body, trajectory, measured_grf=load_winter_trial(body, gait))
         frames = [body.frame_id("right_foot"), body.frame_id("left_foot")]
         force = np.stack([result.grf_in_world_N[s] for s in ("right", "left")], axis=1)
         # A force slid along its line of action to the ground (x = CoP, y = 0) has the

@@ -752,6 +752,7 @@ def test_cli_serve_stops_cleanly_on_signal(signum):
 def test_replay_from_inverse_carries_winters_reactions():
     from humanbody.gait import load_winter
     from humanbody.inverse import inverse_dynamics
+    from humanbody.io.winter import load_winter_trial
     from humanbody.replay import replay_from_inverse
     from humanbody.subjects import winter_subject
     from humanbody.trajectory import winter_stride_trajectory
@@ -759,7 +760,7 @@ def test_replay_from_inverse_carries_winters_reactions():
     body = load_model(winter_subject())
     gait = load_winter()
     stride = winter_stride_trajectory(body, gait)
-    measured = inverse_dynamics(body, stride, measured_grf=gait)
+    measured = inverse_dynamics(body, stride, measured_grf=load_winter_trial(body, gait))
     motion = replay_from_inverse(body, stride, measured)
     loaded = measured.grf_in_world_N["right"][:, 1] > 0
     # The arrow is Winter's reaction itself, at his centre of pressure on the floor.
