@@ -106,7 +106,7 @@ HIP_LATERAL_FRAC_OF_ASIS = 0.36
 
 
 #: The body segment inertial parameter tables a subject can use.
-BSIP_TABLES = ("dumas2007", "winter1990")
+BSIP_TABLES = ("dumas2007", "winter1990", "model")
 
 #: Winter (1990), table 3.1 (after Dempster 1955): mass fraction of body mass, centre of
 #: mass from the proximal end and sagittal radius of gyration about it, both as fractions of
@@ -252,7 +252,8 @@ class Subject:
 
     Attributes:
         sex: ``"female"`` or ``"male"``: which Dumas table is used.
-        body_mass_kg: Whole-body mass [kg], 1 to 500.
+        body_mass_kg: Whole-body mass [kg], 1 to 500; plausible 10 to 300 (see
+            ``check_plausible``).
         height_m: Stature [m], 0.5 to 2.5; scales every segment length not measured.
         segment_lengths_m: Measured lengths [m] by segment name (``pelvis``, ``thigh``,
             ``shank``, ``foot``, ``head_neck``, ``thorax``, ``arm``, ``forearm``, ``hand``),
@@ -263,7 +264,20 @@ class Subject:
         bsip: ``"dumas2007"`` (default) or ``"winter1990"``: the legs' (thigh, shank, foot)
             masses, centres of mass and sagittal radii of gyration from Winter's table
             (Dempster's data as Winter 1990, table 3.1, gives them), to compare with
-            Winter's own link-segment moments; see :data:`WINTER_LEG_BSIP`.
+            Winter's own link-segment moments; see :data:`WINTER_LEG_BSIP`; or
+            ``"model"``: the legs' inertials given in ``leg_inertias`` (e.g. an OpenSim
+            model's own, :func:`humanbody.io.opensim_trial.load_opensim_trial`), the
+            pelvis and upper body still Dumas'.
+        check_plausible: Refuse a body outside the plausible ranges (default): body mass
+            10 to 300 kg (a child starts walking at about 10 kg, one year old; 300 kg is
+            beyond all but a few recorded adults) and BMI = mass / stature² 12 to 60 kg/m²
+            (12 is below the 1st percentile of children's growth charts and at the limit of
+            survival in anorexia; 60 is beyond class III obesity, ≥ 40). The Dumas tables
+            were measured on adults of ordinary build, so a body outside these ranges is far
+            more likely a unit mistake (pounds, centimetres) than a person. ``False``
+            accepts any mass in 1 to 500 kg and stature in 0.5 to 2.5 m.
+        leg_inertias: With ``bsip="model"``: ``"thigh"``, ``"shank"``, ``"foot"`` → the
+            right side's :class:`SegmentInertia` in its SCS (the left is its mirror).
     """
 
     sex: str
@@ -273,6 +287,8 @@ class Subject:
     foot: FootGeometry | None = None
     name: str = "subject"
     bsip: str = "dumas2007"
+    check_plausible: bool = True
+    leg_inertias: Mapping[str, SegmentInertia] | None = None
 
     def __post_init__(self) -> None:
         one_of("sex", self.sex, SEXES)
@@ -284,6 +300,13 @@ class Subject:
         object.__setattr__(
             self, "height_m", float_in_range("height_m", self.height_m, 0.5, 2.5, "m")
         )
+        if not isinstance(self.check_plausible, bool | np.bool_):
+            raise InputError(
+                f"check_plausible must be True or False, got {self.check_plausible!r}"
+            )
+        object.__setattr__(self, "check_plausible", bool(self.check_plausible))
+        if self.check_plausible:
+            _check_plausible_body(self.body_mass_kg, self.height_m)
         lengths = dict(self.segment_lengths_m or {})
         valid = (*LOWER_SEGMENTS, *UPPER_SEGMENTS)
         for key, value in lengths.items():
@@ -302,6 +325,9 @@ class Subject:
         elif not isinstance(self.foot, FootGeometry):
             raise InputError(f"foot must be a FootGeometry, got {type(self.foot).__name__}")
         one_of("bsip", self.bsip, BSIP_TABLES)
+        _check_leg_inertias(self.bsip, self.leg_inertias, self.body_mass_kg)
+        if self.leg_inertias is not None:
+            object.__setattr__(self, "leg_inertias", MappingProxyType(dict(self.leg_inertias)))
         if not str(self.name).replace("_", "").replace("-", "").isalnum():
             raise InputError(f"name must be letters, digits, '_' or '-', got {self.name!r}")
 
@@ -312,6 +338,31 @@ class Subject:
             return float(self.segment_lengths_m[segment])  # type: ignore[index]
         row = load_dumas_table(self.sex)[segment]
         return row.mean_length_m * self.height_m / REFERENCE_HEIGHT_M[self.sex]
+
+
+#: Plausible whole-body mass [kg] and body-mass index [kg/m²] of a :class:`Subject`.
+PLAUSIBLE_BODY_MASS_KG = (10.0, 300.0)
+PLAUSIBLE_BMI_KG_M2 = (12.0, 60.0)
+
+
+def _check_plausible_body(mass_kg: float, height_m: float) -> None:
+    """Refuse a body mass or BMI outside the plausible ranges (:class:`Subject`)."""
+    bmi = mass_kg / height_m**2
+    problems = []
+    low, high = PLAUSIBLE_BMI_KG_M2
+    if not low <= bmi <= high:
+        problems.append(
+            f"BMI {bmi:.3g} kg/m² (body_mass_kg {mass_kg:g} / height_m {height_m:g}²) is"
+            f" outside {low:g} to {high:g} kg/m²"
+        )
+    low, high = PLAUSIBLE_BODY_MASS_KG
+    if not low <= mass_kg <= high:
+        problems.append(f"body_mass_kg {mass_kg:g} is outside {low:g} to {high:g} kg")
+    if problems:
+        raise InputError(
+            f"implausible subject: {'; '.join(problems)} (a unit mistake? pass"
+            " check_plausible=False to accept it)"
+        )
 
 
 @dataclass(frozen=True)
@@ -360,6 +411,40 @@ def mirror_to_left(segment: SegmentInertia, name: str) -> SegmentInertia:
     )
 
 
+#: The segments a ``bsip="model"`` subject gives (right side, in its SCS).
+MODEL_LEG_SEGMENTS = ("thigh", "shank", "foot")
+
+
+def _check_leg_inertias(bsip: str, leg_inertias: object, body_mass_kg: float) -> None:
+    if bsip != "model":
+        if leg_inertias is not None:
+            raise InputError("leg_inertias is used only with bsip='model'; pass bsip='model'")
+        return
+    if not isinstance(leg_inertias, Mapping) or set(leg_inertias) != set(MODEL_LEG_SEGMENTS):
+        raise InputError(
+            f"bsip='model' needs leg_inertias with the keys {MODEL_LEG_SEGMENTS} (right side,"
+            f" each a SegmentInertia in its SCS), got {leg_inertias!r}"
+        )
+    legs = 0.0
+    for key, value in leg_inertias.items():
+        if not isinstance(value, SegmentInertia):
+            raise InputError(f"leg_inertias[{key!r}] must be a SegmentInertia")
+        positive_float(f"leg_inertias[{key!r}].mass_kg", value.mass_kg, "kg")
+        moments = np.linalg.eigvalsh(0.5 * (value.inertia_kg_m2 + value.inertia_kg_m2.T))
+        # Principal moments of a real body: positive, each at most the sum of the others.
+        if moments.min() <= 0.0 or moments.max() > moments.sum() - moments.max() + 1e-12:
+            raise InputError(
+                f"leg_inertias[{key!r}].inertia_kg_m2 is not a rigid body's (principal moments"
+                f" {moments.tolist()} must be > 0 and satisfy the triangle inequality)"
+            )
+        legs += 2.0 * value.mass_kg
+    if legs >= body_mass_kg:
+        raise InputError(
+            f"leg_inertias weigh {legs:g} kg for both legs, not less than the body mass"
+            f" {body_mass_kg:g} kg"
+        )
+
+
 def compute_segment_inertia(
     subject: Subject, segment: str, name: str | None = None
 ) -> SegmentInertia:
@@ -377,6 +462,11 @@ def compute_segment_inertia(
     one_of("segment", segment, (*LOWER_SEGMENTS, *UPPER_SEGMENTS))
     row = load_dumas_table(subject.sex)[segment]
     length = subject.segment_length_m(segment)
+    if subject.bsip == "model" and segment in MODEL_LEG_SEGMENTS:
+        given = subject.leg_inertias[segment]  # type: ignore[index]
+        return SegmentInertia(
+            name or segment, given.mass_kg, given.com_m, given.inertia_kg_m2, length
+        )
     if subject.bsip == "winter1990" and segment in WINTER_LEG_BSIP:
         return _winter_segment(subject, segment, row, length, name or segment)
     mass = row.mass_frac * subject.body_mass_kg

@@ -162,12 +162,11 @@ def trajectory_from_landmarks(
         pelvis_pitch_rad: The pelvis SCS's rotation about +Z [rad], (n,).
         cycle_pct: Percent of the gait cycle of each frame; default time as a percent of
             the record (0 → 100).
-
     Returns:
         The trajectory (with the links' world pitches) and diagnostics:
         ``hip_separation_max_m`` (the largest distance between the two hips' projections)
         and ``chain_ankle_error_max_m`` (the largest distance between a model ankle and
-        the measured one).
+        the measured one relative to its own hip: what the fixed lengths cost).
     """
     if not isinstance(body, BodyModel) or body.base != "planar":
         raise InputError("body must be a planar humanbody BodyModel (load_model(..., 'planar'))")
@@ -182,6 +181,8 @@ def trajectory_from_landmarks(
     hips = [_xy(landmarks_m, f"{side}_hip") for side in SIDES]
     hip = 0.5 * (hips[0] + hips[1])
     offset = model.jointPlacements[body.joint_id("right_hip")].translation[:2]
+    thigh = float(-model.jointPlacements[body.joint_id("right_knee")].translation[1])
+    shank = float(-model.jointPlacements[body.joint_id("right_ankle")].translation[1])
     cos, sin = np.cos(pelvis), np.sin(pelvis)
     origin = hip - np.stack(
         [cos * offset[0] - sin * offset[1], sin * offset[0] + cos * offset[1]], axis=1
@@ -221,14 +222,13 @@ def trajectory_from_landmarks(
         time_s=time, q=q, v=v, a=a, cycle_pct=cycle, pitch_rad={k: p for k, p in pitch.items()}
     )
     ankle_error = 0.0
-    thigh = float(-model.jointPlacements[body.joint_id("right_knee")].translation[1])
-    shank = float(-model.jointPlacements[body.joint_id("right_ankle")].translation[1])
     for side in SIDES:
         t, s = pitch[f"{side}_thigh"], pitch[f"{side}_shank"]
         # Y of a thigh/shank SCS points proximally: the distal joint is at −L·Y.
         knee = hip + thigh * np.stack([np.sin(t), -np.cos(t)], axis=1)
         ankle = knee + shank * np.stack([np.sin(s), -np.cos(s)], axis=1)
-        error = np.linalg.norm(ankle - _xy(landmarks_m, f"{side}_ankle"), axis=1)
+        own = _xy(landmarks_m, f"{side}_ankle") - hips[SIDES.index(side)] + hip
+        error = np.linalg.norm(ankle - own, axis=1)
         ankle_error = max(ankle_error, float(error.max()))
     diagnostics = {
         "hip_separation_max_m": float(np.max(np.linalg.norm(hips[0] - hips[1], axis=1))),
