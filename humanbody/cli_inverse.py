@@ -117,10 +117,18 @@ def _positive_int(text: str) -> int:
 def _add_common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
+        "--opensim-setup",
+        metavar="SETUP.xml",
+        default=None,
+        help="an OpenSim InverseDynamicsTool setup: run on that trial (its model, coordinates"
+        " and external loads) instead of Winter's stride",
+    )
+    parser.add_argument(
         "--bsip",
-        choices=("dumas2007", "winter1990"),
+        choices=("dumas2007", "winter1990", "model"),
         default="dumas2007",
-        help="leg segment parameters of the model (default: Dumas 2007)",
+        help="leg segment parameters of the model (default: Dumas 2007 scaled to the"
+        " subject; 'model': the .osim model's own, with --opensim-setup only)",
     )
     parser.add_argument(
         "--moment-weight",
@@ -161,7 +169,8 @@ def add_inverse_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``humanbody inverse``."""
     parser.description = (
         "Inverse dynamics of Winter's (1990) stride with the soft ground contact (tuned"
-        " first, or read with --params) and with his measured ground reaction."
+        " first, or read with --params) and with his measured ground reaction; or, with"
+        " --opensim-setup, of your own OpenSim trial with its measured reactions."
     )
     _add_common(parser)
     parser.add_argument(
@@ -171,13 +180,30 @@ def add_inverse_arguments(parser: argparse.ArgumentParser) -> None:
         help="JSON file from 'humanbody tune --json': use its contact instead of tuning",
     )
     parser.add_argument("--csv", metavar="PATH", default=None, help="write the per-frame series")
+    parser.add_argument(
+        "--sto",
+        metavar="PATH",
+        default=None,
+        help="with --opensim-setup: write the joint moments as an OpenSim storage file"
+        " (OpenSim's column names and signs)",
+    )
+    parser.add_argument(
+        "--force", action="store_true", help="overwrite existing --csv/--sto files"
+    )
+    parser.add_argument(
+        "--run-opensim",
+        action="store_true",
+        help="with --opensim-setup: run OpenSim's InverseDynamicsTool on the same setup now and"
+        " compare with its moments (default: the setup's stored output, if any)",
+    )
 
 
 def add_tune_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``humanbody tune``."""
     parser.description = (
         "Tune the soft contact (K, D, sole offsets, friction) so that the model's ground"
-        " reactions (and, weighted, joint moments) match Winter's (1990) stride."
+        " reactions (and, weighted, joint moments) match Winter's (1990) stride, or"
+        " an OpenSim trial's (--opensim-setup)."
     )
     _add_common(parser)
     parser.add_argument(
@@ -373,11 +399,111 @@ def _write_csv(path: str, result) -> None:
         raise InputError(f"--csv file {path!r} cannot be written: {error.strerror}") from None
 
 
+def _load_trial(args: argparse.Namespace):
+    from .io.opensim_trial import load_opensim_trial
+
+    return load_opensim_trial(args.opensim_setup, bsip=args.bsip)
+
+
+def _trial_summary(trial) -> dict:
+    return {
+        "name": trial.name,
+        "source": trial.source,
+        "body_mass_kg": trial.body_mass_kg,
+        "n_samples": trial.n_samples,
+        "time_s": [float(trial.time_s[0]), float(trial.time_s[-1])],
+        "events": {
+            side: {
+                "heel_strike_s": trial.events[side].heel_strike_s.tolist(),
+                "toe_off_s": trial.events[side].toe_off_s.tolist(),
+            }
+            for side in ("right", "left")
+        },
+        "reference": trial.reference_name,
+        "notes": {k: v for k, v in trial.notes.items() if isinstance(v, int | float)},
+    }
+
+
+def _run_trial_inverse(args: argparse.Namespace) -> int:
+    from .trial_analysis import run_trial_inverse, write_moments_sto
+
+    if args.params is not None:
+        raise InputError(
+            "--params applies to Winter's stride; --opensim-setup uses the"
+            " trial's measured reactions"
+        )
+    for path in (args.csv, args.sto):
+        if path is not None and Path(path).exists() and not args.force:
+            raise InputError(f"{path!r} exists; pass --force to replace it")
+    folder = _plot_dir(args.plots)
+    trial = _load_trial(args)
+    if args.run_opensim:
+        from .trial_analysis import with_opensim_reference
+
+        trial = with_opensim_reference(trial, args.opensim_setup)
+    run = run_trial_inverse(trial)
+    document = {
+        "trial": _trial_summary(trial),
+        "metrics_measured_grf": dict(run.metrics),
+        "metrics_measured_grf_whole_trial": dict(run.metrics_whole_trial),
+    }
+    if args.timing:
+        document["timing"] = {"inverse_dynamics_s": run.wall_time_s}
+    if args.csv is not None:
+        _write_csv(args.csv, run.result)
+    if args.sto is not None:
+        write_moments_sto(args.sto, run.result, overwrite=True)
+    if folder is not None:
+        from .compare import plot_trial_moments
+
+        plot_trial_moments(run.result, trial, folder / "inverse_trial_moments.png")
+    _print(
+        document,
+        args.json,
+        {
+            "metrics_measured_grf": f"measured GRF, each foot's stance ({args.bsip} BSIP)"
+            f" vs {trial.reference_name or 'no reference'}",
+            "metrics_measured_grf_whole_trial": "the same over the whole trial",
+        },
+    )
+    return 0
+
+
+def _run_trial_tune(args: argparse.Namespace) -> int:
+    from .trial_analysis import tune_trial_contact
+
+    if args.tradeoff is not None:
+        raise InputError("--tradeoff is for Winter's stride; not with --opensim-setup")
+    trial = _load_trial(args)
+    tuning = tune_trial_contact(trial, **_fit_options(args))
+    fit = tuning.fit
+    document = {
+        "trial": _trial_summary(trial),
+        "params": _params_of(fit.params, fit.sole_offsets_m),
+        "metrics": dict(tuning.metrics),
+        "diagnostics": _fit_summary(fit, args.timing),
+    }
+    _print(
+        document,
+        args.json,
+        {
+            "params": "tuned contact",
+            "metrics": "metrics (each foot's stance)",
+            "diagnostics": "fit",
+        },
+    )
+    return 0
+
+
 def run_tune(args: argparse.Namespace) -> int:
     """Run ``humanbody tune``; returns the exit code."""
     from .compare import plot_ground_reactions, plot_tradeoff
     from .fit import fit_contact, fit_tradeoff
 
+    if args.bsip == "model" and args.opensim_setup is None:
+        raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
+    if args.opensim_setup is not None:
+        return _run_trial_tune(args)
     folder = _plot_dir(args.plots)
     gait, body, trajectory, reference = _setup(args)
     options = _fit_options(args)
@@ -432,6 +558,10 @@ def run_inverse(args: argparse.Namespace) -> int:
     from .subjects import winter_subject
     from .trajectory import winter_stride_trajectory
 
+    if args.bsip == "model" and args.opensim_setup is None:
+        raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
+    if args.opensim_setup is not None:
+        return _run_trial_inverse(args)
     folder = _plot_dir(args.plots)
     if args.params is not None and args.vertical_exponent is not None:
         raise InputError(

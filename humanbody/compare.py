@@ -48,6 +48,7 @@ __all__ = [
     "pearson_r",
     "plot_ground_reactions",
     "plot_joint_torques",
+    "plot_trial_moments",
     "plot_tradeoff",
     "rmse",
     "winter_reference",
@@ -416,6 +417,63 @@ def plot_joint_torques(
     _legend_below(figure, axes[0, 0], n_columns=2)
     figure.suptitle(
         title or "Right-leg joint torques (CCW + on the distal segment) and Winter's moments"
+    )
+    return _save(figure, path)
+
+
+def plot_trial_moments(
+    result: InverseDynamicsResult,
+    trial,
+    path: str | Path,
+    *,
+    reference: Mapping[str, np.ndarray] | None = None,
+    reference_label: str = "",
+    title: str = "",
+) -> Path:
+    """Both legs' sagittal joint moments of a trial over time against its reference
+    moments, each foot's stance shaded.
+
+    Args:
+        result: Inverse dynamics of the trial.
+        trial: The :class:`~humanbody.trial.Trial` (events, reference moments, mass).
+        path: The PNG file to write.
+        reference: Joint name → moments [N·m] to draw instead of the trial's own.
+        reference_label: Their label; default the trial's ``reference_name``.
+        title: Figure title.
+
+    Returns:
+        The path written.
+    """
+    reference = reference if reference is not None else trial.reference_moments_Nm
+    mass = trial.body_mass_kg
+    time_s = np.asarray(result.time_s)
+    figure, axes = _figure(3, 2, (10.0, 8.0))
+    for column, side in enumerate(("right", "left")):
+        for row, joint in enumerate(("hip", "knee", "ankle")):
+            axis = axes[row, column]
+            for start, end in trial.stance_intervals(side):
+                axis.axvspan(start, end, color=_PHASE_COLOURS[column], alpha=0.8, lw=0, zorder=0)
+            name = f"{side}_{joint}"
+            if reference is not None and name in reference:
+                axis.plot(
+                    time_s,
+                    reference[name] / mass,
+                    color="k",
+                    lw=1.2,
+                    ls="--",
+                    label=reference_label or trial.reference_name or "reference",
+                )
+            axis.plot(
+                time_s, result.joint_torque_Nm[name] / mass, color="tab:green", lw=1.8,
+                label="humanbody (measured reactions)",
+            )  # fmt: skip
+            axis.axhline(0.0, color="k", lw=0.6)
+            axis.set_ylabel(f"{side} {joint} [N·m/kg]")
+            axis.grid(alpha=0.3)
+        axes[2, column].set_xlabel(f"time [s] (shaded: {side} stance)")
+    _legend_below(figure, axes[0, 0], n_columns=2)
+    figure.suptitle(
+        title or f"{trial.name}: joint moments (hip flexion, knee extension, dorsiflexion +)"
     )
     return _save(figure, path)
 

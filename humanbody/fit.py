@@ -701,7 +701,12 @@ def fit_contact(
 
     Args:
         body: A planar model.
-        trajectory: One stride (cycle 0 → 100 %).
+        trajectory: The motion: one stride (cycle 0 → 100 %; a warm-up stride sets the
+            touchdown anchors, :mod:`humanbody.inverse`) or any recorded stretch with both
+            feet on their own motion (pass ``kinematics`` from
+            :func:`~humanbody.inverse.compute_stride_kinematics` with ``left_foot="model",
+            periodic=False``; a foot already on the ground at the first sample is anchored
+            there).
         reference: Winter's reactions and moments on its samples
             (:func:`humanbody.compare.winter_reference`).
         moment_weight: w in [0, 1]: 0 fits the ground reactions only, 1 the moments only.
@@ -744,8 +749,6 @@ def fit_contact(
     if not isinstance(reference, GaitReference):
         raise InputError(f"reference must be a GaitReference, got {type(reference).__name__}")
     kin = kinematics or compute_stride_kinematics(body, trajectory, left_foot=left_foot)
-    if not kin.periodic:
-        raise InputError("fit_contact needs one stride (cycle_pct from 0 to 100)")
     tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in _JOINTS}
     problem = _Problem(kin, reference, tau_free, w, w_root, vertical_exponent=n)
     if geometry_horizontal_weight is None:
@@ -820,7 +823,12 @@ def fit_contact(
         params = _params_from(kd, None, n)
     offsets = local - nominal
     result = inverse_dynamics(
-        body, trajectory, params, sole_offsets_m=offsets, left_foot=kin.left_foot
+        body,
+        trajectory,
+        params,
+        sole_offsets_m=offsets,
+        left_foot=kin.left_foot,
+        periodic=kin.periodic,
     )
     return ContactFit(
         params=params,

@@ -286,47 +286,6 @@ def _stature_m(sex: str, lengths: Mapping[str, float]) -> float:
     return REFERENCE_HEIGHT_M[sex] * (lengths["thigh"] + lengths["shank"]) / reference
 
 
-#: Knee coordinates by OpenSim's usual names, per side.
-KNEE_COORDINATES = {"right": "knee_angle_r", "left": "knee_angle_l"}
-# Central differences of the posed knee over ±1e-4 rad: the translation splines are smooth
-# over that span, and the truncation error (ε² · d³p/dθ³ ~ 1e-10 m) is far below a mm.
-_KNEE_STEP_RAD = 1e-4
-
-
-def _use_knee_rotation_centres(
-    model_file: Path, names: list[str], values: np.ndarray, landmarks: dict
-) -> float:
-    """Replace each knee landmark by the tibia's instantaneous centre of rotation relative
-    to the femur, in the sagittal plane, and return the largest shift [m].
-
-    A knee whose tibia translates with the angle (gait2354's and Rajagopal's knees follow
-    splines of the angle) has a generalized force that is not the moment about the tibia's
-    origin: by virtual work it is the moment about the point of the tibia that does not
-    move relative to the femur when only the knee angle changes, c = o + ẑ × (∂o/∂θ)⁻¹…,
-    in the plane c = o + (−∂o_y/∂θ, ∂o_x/∂θ). A planar revolute knee there has the same
-    moment. Without these coordinates the tibia origin stays the knee.
-    """
-    shift = 0.0
-    for side, coordinate in KNEE_COORDINATES.items():
-        if coordinate not in names:
-            continue
-        column = names.index(coordinate)
-        posed = []
-        for sign in (1.0, -1.0):
-            moved = np.array(values)
-            moved[:, column] += sign * _KNEE_STEP_RAD
-            poses = compute_osim_poses(model_file, names, moved)
-            posed.append(np.asarray(poses.landmarks_in_ground_m[f"{side}_knee"]))
-        rate = (posed[0] - posed[1]) / (2 * _KNEE_STEP_RAD)
-        knee = np.array(landmarks[f"{side}_knee"], dtype=float)
-        centre = knee.copy()
-        centre[:, 0] -= rate[:, 1]
-        centre[:, 1] += rate[:, 0]
-        shift = max(shift, float(np.max(np.linalg.norm(centre[:, :2] - knee[:, :2], axis=1))))
-        landmarks[f"{side}_knee"] = centre
-    return shift
-
-
 def _cycle_pct(time_s: np.ndarray, strikes: np.ndarray) -> np.ndarray:
     if strikes.size >= 2:
         return 100.0 * (time_s - strikes[0]) / (strikes[1] - strikes[0])
@@ -375,7 +334,6 @@ def load_opensim_trial(
     time_s, names, values = _coordinates(setup, info)
     poses = compute_osim_poses(setup.model_file, names, values)
     landmarks = dict(poses.landmarks_in_ground_m)
-    knee_shift = _use_knee_rotation_centres(setup.model_file, names, values, landmarks)
     rotation = np.asarray(poses.pelvis_rotation_in_ground)
     pelvis_pitch = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
     lengths = compute_segment_lengths(landmarks)
@@ -430,7 +388,6 @@ def load_opensim_trial(
         source=str(setup.source),
         notes={
             **diagnostics,
-            "knee_rotation_centre_shift_max_m": knee_shift,
             "lowpass_cutoff_hz": setup.lowpass_cutoff_hz,
             "model_file": str(setup.model_file),
             "bsip": bsip,
