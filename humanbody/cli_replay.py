@@ -7,12 +7,19 @@ as arrows (:func:`humanbody.replay.replay_from_inverse`), the default for
 :func:`humanbody.replay.demo_trajectory` with made-up ground reactions, the default for the
 Dumas subjects.
 
+With ``--opensim-setup SETUP.xml`` the replay is of that OpenSim inverse-dynamics trial
+instead (:func:`replay_trial`): the trial's own body (``--bsip``) and motion
+(:func:`humanbody.io.opensim_trial.load_opensim_trial`), each foot's measured ground
+reaction drawn as an arrow from its centre of pressure where that foot is loaded.
+``--subject`` and ``--motion`` do not apply then.
+
 Examples::
 
     humanbody replay --serve                     # http://127.0.0.1:7000/static/, Ctrl-C stops
     humanbody replay --serve --port 7010 --speed 0.5
     humanbody replay --html walk.html [--force]  # one self-contained file, works offline
     humanbody replay --html demo.html --motion demo --subject dumas-male
+    humanbody replay --opensim-setup subject01_Setup_InverseDynamics.xml --html trial.html
 
 Errors of input or of the server print one line ``humanbody replay: error: …`` on stderr
 and exit with status 1.
@@ -21,21 +28,33 @@ and exit with status 1.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
 from .anthropometry import Subject
 from .exceptions import HumanbodyError, InputError
-from .model import load_model
-from .replay import demo_trajectory, serve_replay, write_replay_html
+from .model import BodyModel, load_model
+from .replay import ReplayTrajectory, demo_trajectory, serve_replay, write_replay_html
 from .subjects import dumas_mean_subject, winter_subject
 
-__all__ = ["MOTIONS", "SUBJECTS", "add_arguments", "main", "run", "subject_named"]
+__all__ = [
+    "MOTIONS",
+    "SUBJECTS",
+    "add_arguments",
+    "main",
+    "replay_trial",
+    "run",
+    "subject_named",
+]
 
 #: Subjects selectable with ``--subject``.
 SUBJECTS = ("winter", "dumas-female", "dumas-male")
 #: Motions selectable with ``--motion``.
 MOTIONS = ("winter", "demo")
+# humanbody.io.opensim_trial.BSIP_CHOICES, repeated so that building the parser imports
+# neither the trial loader nor opensim (a test checks that the two agree).
+_BSIP_CHOICES = ("dumas2007", "winter1990", "model")
 
 
 def subject_named(name: str) -> Subject:
@@ -59,7 +78,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     mode.add_argument("--html", metavar="PATH", help="write a self-contained HTML replay to PATH")
     parser.add_argument("--force", action="store_true", help="with --html: replace PATH")
     parser.add_argument(
-        "--subject", choices=SUBJECTS, default="winter", help="body to draw (default winter)"
+        "--subject", choices=SUBJECTS, default=None, help="body to draw (default winter)"
     )
     parser.add_argument(
         "--motion",
@@ -68,6 +87,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="winter: Winter's recorded stride with his measured ground reactions (default for"
         " --subject winter); demo: a"
         " synthetic walk with ground reactions (default for the Dumas subjects)",
+    )
+    parser.add_argument(
+        "--opensim-setup",
+        metavar="SETUP.xml",
+        default=None,
+        help="replay this OpenSim InverseDynamicsTool setup's trial with its measured ground"
+        " reactions (needs the opensim package: pip install 'humanbody[opensim]')",
+    )
+    parser.add_argument(
+        "--bsip",
+        choices=_BSIP_CHOICES,
+        default=None,
+        help="with --opensim-setup: body segment inertials, which set the drawn segments"
+        " (default dumas2007; model: the .osim's own legs)",
     )
     parser.add_argument(
         "--host",
@@ -92,6 +125,63 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def replay_trial(
+    setup_path: str | os.PathLike[str], bsip: str = "dumas2007"
+) -> tuple[BodyModel, ReplayTrajectory]:
+    """The body and replay of an OpenSim inverse-dynamics setup's trial.
+
+    The trial (:func:`humanbody.io.opensim_trial.load_opensim_trial`) on its own model
+    (:func:`humanbody.model.load_model` of its subject), with each foot's measured reaction
+    where the inverse dynamics applies it (:func:`humanbody.inverse.inverse_dynamics`, the
+    left foot on its own motion, no cycle assumed), drawn at its centre of pressure by
+    :func:`humanbody.replay.replay_from_inverse`: an arrow per loaded foot, none on an
+    unloaded one.
+
+    Args:
+        setup_path: The InverseDynamicsTool setup .xml.
+        bsip: Body inertials (``"dumas2007"``, ``"winter1990"`` or ``"model"``), which
+            size the drawn segments.
+
+    Raises:
+        MissingDependencyError: ``opensim`` is not installed.
+        InputError, DataError, ModelError: The setup or its files are not valid.
+    """
+    from .inverse import inverse_dynamics
+    from .io.opensim_trial import load_opensim_trial
+    from .replay import replay_from_inverse
+
+    trial = load_opensim_trial(setup_path, bsip=bsip)
+    body_model = load_model(trial.subject)
+    result = inverse_dynamics(
+        body_model, trial.trajectory, measured_grf=trial, left_foot="model", periodic=False
+    )
+    return body_model, replay_from_inverse(body_model, trial.trajectory, result)
+
+
+def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajectory]:
+    """The body and motion of ``--subject`` and ``--motion`` (Winter's stride or the demo)."""
+    subject = args.subject or "winter"
+    motion = args.motion or ("winter" if subject == "winter" else "demo")
+    if motion == "winter" and subject != "winter":
+        raise InputError(
+            f"--motion winter is Winter's recorded stride, which fits --subject winter"
+            f" only (the feet of {subject} would miss the ground); use --motion demo"
+        )
+    body_model = load_model(subject_named(subject))
+    if motion != "winter":
+        return body_model, demo_trajectory(body_model)
+    from .inverse import inverse_dynamics
+    from .io.winter import load_winter_trial
+    from .replay import replay_from_inverse
+
+    # Winter's stride with his measured ground reaction (right foot, and the left by
+    # half-stride symmetry), drawn at his centre of pressure.
+    trial = load_winter_trial(body_model, subject=subject_named(subject))
+    stride = trial.trajectory
+    measured = inverse_dynamics(body_model, stride, measured_grf=trial)
+    return body_model, replay_from_inverse(body_model, stride, measured)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run ``humanbody replay`` with parsed arguments; returns the exit status."""
     try:
@@ -105,26 +195,20 @@ def run(args: argparse.Namespace) -> int:
                     raise InputError(f"{option} applies to --serve only, not to --html")
         elif args.force:
             raise InputError("--force applies to --html only, not to --serve")
-        motion = args.motion or ("winter" if args.subject == "winter" else "demo")
-        if motion == "winter" and args.subject != "winter":
-            raise InputError(
-                f"--motion winter is Winter's recorded stride, which fits --subject winter"
-                f" only (the feet of {args.subject} would miss the ground); use --motion demo"
+        if args.opensim_setup is not None:
+            for option, value in (("--subject", args.subject), ("--motion", args.motion)):
+                if value is not None:
+                    raise InputError(
+                        f"{option} does not apply with --opensim-setup: the trial brings its"
+                        " own body and motion"
+                    )
+            body_model, trajectory = replay_trial(
+                args.opensim_setup, bsip=args.bsip or "dumas2007"
             )
-        body_model = load_model(subject_named(args.subject))
-        if motion == "winter":
-            from .inverse import inverse_dynamics
-            from .io.winter import load_winter_trial
-            from .replay import replay_from_inverse
-
-            # Winter's stride with his measured ground reaction (right foot, and the left by
-            # half-stride symmetry), drawn at his centre of pressure.
-            trial = load_winter_trial(body_model, subject=subject_named(args.subject))
-            stride = trial.trajectory
-            measured = inverse_dynamics(body_model, stride, measured_grf=trial)
-            trajectory = replay_from_inverse(body_model, stride, measured)
+        elif args.bsip is not None:
+            raise InputError("--bsip applies with --opensim-setup only")
         else:
-            trajectory = demo_trajectory(body_model)
+            body_model, trajectory = _builtin_motion(args)
         if args.serve:
             result = serve_replay(
                 body_model,

@@ -1259,10 +1259,17 @@ def replay_from_inverse(
     (:func:`humanbody.inverse.inverse_dynamics`: measured or from the contact model), each
     drawn at its centre of pressure on the ground (y = 0, or the contact's ground height).
 
+    Works for a cycle (Winter's stride) and for any trial (no cycle assumed): each foot and
+    sample on its own, an arrow where that foot's vertical reaction is positive (both in
+    double support), a zero one at the foot's heel where it is not.
+
     Args:
         body_model: The body.
         trajectory: The motion the result was computed on (``time_s``, ``q``).
         result: ``grf_in_world_N`` and ``cop_x_m`` per side (``"right"``, ``"left"``).
+
+    Raises:
+        InputError: The result's samples are not the trajectory's.
     """
     import pinocchio as pin
 
@@ -1271,6 +1278,16 @@ def replay_from_inverse(
     contact = getattr(result, "contact", None)
     ground_y = contact.ground_height_m if contact is not None else 0.0
     n = time_s.shape[0]
+    for side in SIDES:
+        rows = (
+            np.shape(result.grf_in_world_N[side])[0],  # type: ignore[attr-defined]
+            np.shape(result.cop_x_m[side])[0],  # type: ignore[attr-defined]
+        )
+        if rows != (n, n):
+            raise InputError(
+                f"result has {rows[0]} {side} reactions and {rows[1]} centres of pressure,"
+                f" the trajectory {n} samples: pass the motion the result was computed on"
+            )
     force, cop = np.zeros((n, 2, 3)), np.zeros((n, 2, 3))
     model, data = body_model.model, body_model.create_data()
     for k in range(n):
