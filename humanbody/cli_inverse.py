@@ -470,7 +470,7 @@ def _run_trial_inverse(args: argparse.Namespace) -> int:
 
 
 def _run_trial_tune(args: argparse.Namespace) -> int:
-    from .trial_analysis import tune_trial_contact
+    from .trial_analysis import predict_with_winter_contact, tune_trial_contact
 
     if args.tradeoff is not None:
         raise InputError("--tradeoff is for Winter's stride; not with --opensim-setup")
@@ -482,14 +482,20 @@ def _run_trial_tune(args: argparse.Namespace) -> int:
         "params": _params_of(fit.params, fit.sole_offsets_m),
         "metrics": dict(tuning.metrics),
         "diagnostics": _fit_summary(fit, args.timing),
+        "cross_trial_winter_contact": predict_with_winter_contact(trial),
     }
+    cross = document["cross_trial_winter_contact"]
     _print(
-        document,
+        document if args.json else {**document, **cross},
         args.json,
         {
             "params": "tuned contact",
             "metrics": "metrics (each foot's stance)",
             "diagnostics": "fit",
+            "with_winter_sole_offsets": "Winter's tuned contact scaled by body weight, his"
+            " sole offsets",
+            "with_trial_sole_at_floor": "Winter's tuned contact scaled by body weight, the"
+            " trial's sole on its floor",
         },
     )
     return 0

@@ -79,16 +79,31 @@ def _angle(vector: np.ndarray) -> np.ndarray:
     return np.arctan2(vector[:, 1], vector[:, 0])
 
 
-def compute_segment_pitches(landmarks_m: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """World pitch [rad] of each leg's thigh, shank and foot SCS per frame (unwrapped)."""
+def _sole_angles(sole_line_angle_rad: Mapping[str, float] | None) -> dict[str, float]:
+    given = dict(sole_line_angle_rad or {})
+    return {side: float(given.get(side, 0.0)) for side in SIDES}
+
+
+def compute_segment_pitches(
+    landmarks_m: Mapping[str, np.ndarray],
+    sole_line_angle_rad: Mapping[str, float] | None = None,
+) -> dict[str, np.ndarray]:
+    """World pitch [rad] of each leg's thigh, shank and foot SCS per frame (unwrapped).
+
+    Args:
+        landmarks_m: The landmarks (module docstring).
+        sole_line_angle_rad: Per side, the angle of the heel → toe line above the sole
+            (foot SCS X) [rad]; default 0 (the two points lie on the sole).
+    """
     _check_landmarks(landmarks_m)
+    angles = _sole_angles(sole_line_angle_rad)
     out = {}
     for side in SIDES:
         hip, knee, ankle = (_xy(landmarks_m, f"{side}_{k}") for k in ("hip", "knee", "ankle"))
         heel, toe = _xy(landmarks_m, f"{side}_heel"), _xy(landmarks_m, f"{side}_toe")
         out[f"{side}_thigh"] = np.unwrap(_angle(hip - knee) - np.pi / 2)
         out[f"{side}_shank"] = np.unwrap(_angle(knee - ankle) - np.pi / 2)
-        out[f"{side}_foot"] = np.unwrap(_angle(toe - heel))
+        out[f"{side}_foot"] = np.unwrap(_angle(toe - heel) - angles[side])
     return out
 
 
@@ -106,18 +121,26 @@ def compute_segment_lengths(landmarks_m: Mapping[str, np.ndarray]) -> dict[str, 
     return {k: float(np.mean(v)) for k, v in lengths.items()}
 
 
-def compute_foot_geometry(landmarks_m: Mapping[str, np.ndarray]) -> FootGeometry:
+def compute_foot_geometry(
+    landmarks_m: Mapping[str, np.ndarray],
+    *,
+    sole_line_angle_rad: Mapping[str, float] | None = None,
+    ankle_height_m: float | None = None,
+) -> FootGeometry:
     """The sole in the foot SCS from the ankle, heel, metatarsophalangeal joint and toe
-    (medians over frames and both feet): X along the heel → toe line, the ankle's height
-    above that line and the along-line distances from the ankle."""
+    (medians over frames and both feet): X along the sole (the heel → toe line turned by
+    ``sole_line_angle_rad``), the along-sole distances from the ankle, and the ankle's
+    height above the sole: ``ankle_height_m`` when the floor is known (e.g. from a flat
+    foot's stance on a force plate), else its distance from the heel → toe line."""
     _check_landmarks(landmarks_m)
+    angles = _sole_angles(sole_line_angle_rad)
     values = {"height": [], "heel": [], "ball": [], "toe": []}
     for side in SIDES:
         ankle, heel, toe, mtp = (
             _xy(landmarks_m, f"{side}_{k}") for k in ("ankle", "heel", "toe", "mtp")
         )
-        axis = toe - heel
-        axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+        line = _angle(toe - heel) - angles[side]
+        axis = np.stack([np.cos(line), np.sin(line)], axis=1)
         normal = np.stack([-axis[:, 1], axis[:, 0]], axis=1)
 
         def along(point: np.ndarray, a=ankle, u=axis) -> np.ndarray:
@@ -128,6 +151,8 @@ def compute_foot_geometry(landmarks_m: Mapping[str, np.ndarray]) -> FootGeometry
         values["ball"].append(along(mtp))
         values["toe"].append(along(toe))
     medians = {k: float(np.median(np.concatenate(v))) for k, v in values.items()}
+    if ankle_height_m is not None:
+        medians["height"] = float(ankle_height_m)
     try:
         return FootGeometry(medians["height"], medians["heel"], medians["ball"], medians["toe"])
     except InputError as error:
@@ -150,6 +175,7 @@ def trajectory_from_landmarks(
     pelvis_pitch_rad: object,
     *,
     cycle_pct: object | None = None,
+    sole_line_angle_rad: Mapping[str, float] | None = None,
 ) -> tuple[Trajectory, dict[str, float]]:
     """q, v and a of the planar model from per-frame landmarks (module docstring).
 
@@ -162,6 +188,7 @@ def trajectory_from_landmarks(
         pelvis_pitch_rad: The pelvis SCS's rotation about +Z [rad], (n,).
         cycle_pct: Percent of the gait cycle of each frame; default time as a percent of
             the record (0 → 100).
+        sole_line_angle_rad: As :func:`compute_segment_pitches`.
     Returns:
         The trajectory (with the links' world pitches) and diagnostics:
         ``hip_separation_max_m`` (the largest distance between the two hips' projections)
@@ -175,7 +202,7 @@ def trajectory_from_landmarks(
     if n < 4 or np.any(np.diff(time) <= 0.0):
         raise InputError("time_s must hold at least 4 strictly increasing times")
     pelvis = np.unwrap(finite_array("pelvis_pitch_rad", pelvis_pitch_rad, (n,)))
-    pitch = compute_segment_pitches(landmarks_m)
+    pitch = compute_segment_pitches(landmarks_m, sole_line_angle_rad)
     pitch["pelvis"] = pelvis
     model = body.model
     hips = [_xy(landmarks_m, f"{side}_hip") for side in SIDES]

@@ -36,6 +36,7 @@ __all__ = [
     "compute_trial_grf_metrics",
     "compute_trial_moment_metrics",
     "predict_trial_reactions",
+    "predict_with_winter_contact",
     "run_trial_inverse",
     "scale_contact_to_body_weight",
     "trial_reference",
@@ -272,6 +273,43 @@ def scale_contact_to_body_weight(
         D_x_Ns_per_m=contact.D_x_Ns_per_m * ratio,
         D_y_Ns_per_m=contact.D_y_Ns_per_m * ratio,
     )
+
+
+def predict_with_winter_contact(trial: Trial, *, body: BodyModel | None = None) -> dict:
+    """The cross-trial test: the contact tuned on Winter's stride (the default tuning),
+    scaled by body weight, predicting the trial's reactions; once with Winter's sole
+    offsets as tuned (they also absorb his markers' height above his floor), once with the
+    trial's own sole on its floor (offsets zero, the ground at the plates' height)."""
+    from dataclasses import replace
+
+    from .compare import winter_reference
+    from .fit import fit_contact
+    from .gait import load_winter
+    from .subjects import winter_subject
+    from .trajectory import winter_stride_trajectory
+
+    gait = load_winter()
+    subject = winter_subject()
+    winter_body = load_model(subject)
+    stride = winter_stride_trajectory(winter_body, gait)
+    winter = fit_contact(winter_body, stride, winter_reference(gait, stride))
+    scaled = scale_contact_to_body_weight(winter.params, subject.body_mass_kg, trial.body_mass_kg)
+    floor = float(trial.notes.get("floor_height_m", 0.0))
+    _, as_tuned = predict_trial_reactions(trial, scaled, winter.sole_offsets_m, body=body)
+    _, at_floor = predict_trial_reactions(
+        trial, replace(scaled, ground_height_m=floor), np.zeros((4, 2)), body=body
+    )
+    return {
+        "winter_params_scaled": {
+            "K_x_N_per_m": scaled.K_x_N_per_m,
+            "K_y_N_per_m": scaled.K_y_N_per_m,
+            "D_x_Ns_per_m": scaled.D_x_Ns_per_m,
+            "D_y_Ns_per_m": scaled.D_y_Ns_per_m,
+            "body_weight_ratio": trial.body_mass_kg / subject.body_mass_kg,
+        },
+        "with_winter_sole_offsets": as_tuned,
+        "with_trial_sole_at_floor": at_floor,
+    }
 
 
 def predict_trial_reactions(

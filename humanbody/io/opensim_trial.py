@@ -286,6 +286,55 @@ def _stature_m(sex: str, lengths: Mapping[str, float]) -> float:
     return REFERENCE_HEIGHT_M[sex] * (lengths["thigh"] + lengths["shank"]) / reference
 
 
+#: The part of each stance, as fractions of it, where the foot is flat on the floor: after
+#: the loading response, before the heel rises (Perry's mid-stance, 10–30 % of the cycle,
+#: is 1/6 to 1/2 of a 60 % stance).
+_FLAT_FOOT_FRACTIONS = (0.25, 0.45)
+
+
+def _flat_foot(
+    landmarks: Mapping[str, np.ndarray],
+    reactions: Mapping[str, Mapping[str, np.ndarray]],
+    events,
+    time_s: np.ndarray,
+) -> tuple[dict[str, float], float | None]:
+    """Where the sole is, from the feet standing flat on the plates: per side the angle of
+    the heel → toe line above the floor, and the ankle's height above the floor (the
+    centre of pressure's height, the plates' surface), medians over each stance's flat
+    part."""
+    angles, heights = {}, []
+    for side in SIDES:
+        heel = np.asarray(landmarks[f"{side}_heel"])[:, :2]
+        toe = np.asarray(landmarks[f"{side}_toe"])[:, :2]
+        ankle = np.asarray(landmarks[f"{side}_ankle"])[:, :2]
+        floor = reactions[side]["cop"][:, 1]
+        flat = np.zeros(time_s.shape[0], dtype=bool)
+        strikes, offs = events[side].heel_strike_s, events[side].toe_off_s
+        for strike in strikes:
+            later = offs[offs > strike]
+            if later.size:
+                a, b = strike + np.array(_FLAT_FOOT_FRACTIONS) * (later[0] - strike)
+                flat |= (time_s >= a) & (time_s <= b)
+        flat &= np.isfinite(floor)
+        if flat.sum() < 2:
+            continue
+        line = np.arctan2(toe[flat, 1] - heel[flat, 1], toe[flat, 0] - heel[flat, 0])
+        angles[side] = float(np.median(line))
+        heights.append(ankle[flat, 1] - floor[flat])
+    height = float(np.median(np.concatenate(heights))) if heights else None
+    # A foot without a complete stance in the trial takes the other's (mirror images), or
+    # none (the heel → toe line is the sole).
+    fallback = float(np.mean(list(angles.values()))) if angles else 0.0
+    return {side: angles.get(side, fallback) for side in SIDES}, height
+
+
+def _floor_height(reactions: Mapping[str, Mapping[str, np.ndarray]]) -> float:
+    """The plates' surface: the median height of both feet's centres of pressure [m]."""
+    heights = np.concatenate([reactions[s]["cop"][:, 1] for s in SIDES])
+    heights = heights[np.isfinite(heights)]
+    return float(np.median(heights)) if heights.size else 0.0
+
+
 def _cycle_pct(time_s: np.ndarray, strikes: np.ndarray) -> np.ndarray:
     if strikes.size >= 2:
         return 100.0 * (time_s - strikes[0]) / (strikes[1] - strikes[0])
@@ -337,7 +386,17 @@ def load_opensim_trial(
     rotation = np.asarray(poses.pelvis_rotation_in_ground)
     pelvis_pitch = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
     lengths = compute_segment_lengths(landmarks)
-    foot = compute_foot_geometry(landmarks)
+    reactions, plate_force = _reactions(setup, info, time_s)
+    events = {
+        side: detect_foot_events(
+            *plate_force[side], threshold_N=event_threshold_N, min_duration_s=min_phase_s
+        )
+        for side in SIDES
+    }
+    sole_angles, ankle_height = _flat_foot(landmarks, reactions, events, time_s)
+    foot = compute_foot_geometry(
+        landmarks, sole_line_angle_rad=sole_angles, ankle_height_m=ankle_height
+    )
     leg_inertias = _model_leg_inertias(setup.model_file) if bsip == "model" else None
     label = name or setup.name or Path(setup_path).stem
     safe = "".join(c if c.isalnum() or c in "_-" else "_" for c in label) or "trial"
@@ -351,13 +410,6 @@ def load_opensim_trial(
         bsip=bsip,
         leg_inertias=leg_inertias,
     )
-    reactions, plate_force = _reactions(setup, info, time_s)
-    events = {
-        side: detect_foot_events(
-            *plate_force[side], threshold_N=event_threshold_N, min_duration_s=min_phase_s
-        )
-        for side in SIDES
-    }
     body = load_model(subject)
     trajectory, diagnostics = trajectory_from_landmarks(
         body,
@@ -365,8 +417,9 @@ def load_opensim_trial(
         landmarks,
         pelvis_pitch,
         cycle_pct=_cycle_pct(time_s, events["right"].heel_strike_s),
+        sole_line_angle_rad=sole_angles,
     )
-    pitch = compute_segment_pitches(landmarks)
+    pitch = compute_segment_pitches(landmarks, sole_angles)
     foot_reactions = {
         side: FootReaction(
             reactions[side]["force"],
@@ -389,6 +442,9 @@ def load_opensim_trial(
         notes={
             **diagnostics,
             "lowpass_cutoff_hz": setup.lowpass_cutoff_hz,
+            "ankle_height_m": foot.ankle_height_m,
+            "floor_height_m": _floor_height(reactions),
+            **{f"sole_line_angle_{k}_rad": v for k, v in sole_angles.items()},
             "model_file": str(setup.model_file),
             "bsip": bsip,
         },
