@@ -17,8 +17,6 @@ time appears only with ``--timing``).
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import math
 import sys
@@ -27,6 +25,7 @@ from pathlib import Path
 
 from .exceptions import InputError
 from .fit import sole_offset_params
+from .io.tables import INVERSE_CSV_COLUMNS, write_inverse_csv
 from .urdf import CONTACT_POINT_NAMES
 
 __all__ = [
@@ -38,27 +37,8 @@ __all__ = [
     "run_tune",
 ]
 
-#: Header of ``humanbody inverse --csv``. Torques in the model's convention: about +Z,
-#: parent on child, which is Winter's (1990, A.5) moment on the distal segment, CCW +.
-CSV_COLUMNS = (
-    "time_s",
-    "cycle_pct",
-    "right_grf_x_N",
-    "right_grf_y_N",
-    "right_cop_x_m",
-    "left_grf_x_N",
-    "left_grf_y_N",
-    "left_cop_x_m",
-    "right_hip_torque_Nm",
-    "right_knee_torque_Nm",
-    "right_ankle_torque_Nm",
-    "left_hip_torque_Nm",
-    "left_knee_torque_Nm",
-    "left_ankle_torque_Nm",
-    "root_residual_x_N",
-    "root_residual_y_N",
-    "root_residual_z_Nm",
-)
+#: Header of ``humanbody inverse --csv`` (:data:`humanbody.io.tables.INVERSE_CSV_COLUMNS`).
+CSV_COLUMNS = INVERSE_CSV_COLUMNS
 _SIGNIFICANT = 6
 _PARAM_KEYS = ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")
 
@@ -363,40 +343,8 @@ def _plot_dir(path: str | None) -> Path | None:
     return folder
 
 
-def _write_csv(path: str, result) -> None:
-    import numpy as np
-
-    columns = [
-        result.time_s,
-        result.cycle_pct,
-        *(
-            series
-            for side in ("right", "left")
-            for series in (
-                result.grf_in_world_N[side][:, 0],
-                result.grf_in_world_N[side][:, 1],
-                result.cop_x_m[side],
-            )
-        ),
-        *(
-            result.joint_torque_Nm[f"{side}_{joint}"]
-            for side in ("right", "left")
-            for joint in ("hip", "knee", "ankle")
-        ),
-        result.root_residual_force_in_world_N[:, 0],
-        result.root_residual_force_in_world_N[:, 1],
-        result.root_residual_moment_Nm,
-    ]
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(CSV_COLUMNS)
-    for row in np.column_stack(columns):
-        # Empty cell where the centre of pressure is undefined (foot unloaded).
-        writer.writerow(["" if not np.isfinite(v) else f"{v:.9g}" for v in row])
-    try:
-        Path(path).write_text(buffer.getvalue(), encoding="utf-8")
-    except OSError as error:
-        raise InputError(f"--csv file {path!r} cannot be written: {error.strerror}") from None
+def _write_csv(path: str, result, overwrite: bool = True) -> None:
+    write_inverse_csv(path, result, overwrite=overwrite)
 
 
 def _load_trial(args: argparse.Namespace):

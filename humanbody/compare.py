@@ -48,8 +48,9 @@ __all__ = [
     "pearson_r",
     "plot_ground_reactions",
     "plot_joint_torques",
-    "plot_trial_moments",
     "plot_tradeoff",
+    "plot_trial_moments",
+    "plot_trial_reactions",
     "rmse",
     "winter_reference",
 ]
@@ -475,6 +476,42 @@ def plot_trial_moments(
     figure.suptitle(
         title or f"{trial.name}: joint moments (hip flexion, knee extension, dorsiflexion +)"
     )
+    return _save(figure, path)
+
+
+def plot_trial_reactions(
+    results: Mapping[str, InverseDynamicsResult], trial, path: str | Path, *, title: str = ""
+) -> Path:
+    """Both feet's measured ground reactions over time against one or more runs' (e.g. a
+    tuned contact), in body weights, each foot's stance shaded."""
+    weight = trial.body_mass_kg * GRAVITY_M_S2
+    time_s = np.asarray(trial.time_s)
+    figure, axes = _figure(2, 2, (10.0, 6.0))
+    colours = ("tab:green", "tab:orange", "tab:purple")
+    for column, side in enumerate(("right", "left")):
+        measured = trial.reactions[side].force_in_world_N
+        for row, (axis_index, label) in enumerate(((1, "vertical"), (0, "horizontal"))):
+            axis = axes[row, column]
+            for start, end in trial.stance_intervals(side):
+                axis.axvspan(start, end, color=_PHASE_COLOURS[column], alpha=0.8, lw=0, zorder=0)
+            axis.plot(
+                time_s, measured[:, axis_index] / weight, color="k", lw=1.2, ls="--",
+                label="measured (force plates)",
+            )  # fmt: skip
+            for i, (name, result) in enumerate(results.items()):
+                axis.plot(
+                    time_s,
+                    result.grf_in_world_N[side][:, axis_index] / weight,
+                    color=colours[i % len(colours)],
+                    lw=1.8,
+                    label=name,
+                )
+            axis.axhline(0.0, color="k", lw=0.6)
+            axis.set_ylabel(f"{side} {label} GRF [BW]")
+            axis.grid(alpha=0.3)
+        axes[1, column].set_xlabel(f"time [s] (shaded: {side} stance)")
+    _legend_below(figure, axes[0, 0], n_columns=2)
+    figure.suptitle(title or f"{trial.name}: ground reactions")
     return _save(figure, path)
 
 

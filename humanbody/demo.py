@@ -181,9 +181,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="output folder (default humanbody-demo/)",
     )
     parser.add_argument("--force", action="store_true", help="write into a non-empty folder")
+    parser.add_argument(
+        "--opensim-setup",
+        metavar="SETUP.xml",
+        default=None,
+        help="the whole report for your own OpenSim trial (an InverseDynamicsTool setup)"
+        " instead of Winter's stride; default folder humanbody-trial/",
+    )
+    parser.add_argument(
+        "--bsip",
+        choices=("dumas2007", "winter1990", "model"),
+        default="dumas2007",
+        help="with --opensim-setup: leg inertials (default Dumas 2007; 'model': the .osim's)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``humanbody demo``; returns the exit code."""
+    if args.opensim_setup is not None:
+        from .trial_demo import run_trial_demo
+
+        out = "humanbody-trial" if args.out == "humanbody-demo" else args.out
+        run_trial_demo(args.opensim_setup, out, force=args.force, bsip=args.bsip)
+        return 0
+    if args.bsip != "dumas2007":
+        raise InputError("--bsip applies to --opensim-setup; Winter's demo uses Dumas 2007")
     run_demo(args.out, force=args.force)
     return 0
