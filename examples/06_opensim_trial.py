@@ -40,7 +40,7 @@ def main(out_dir: str) -> None:
             rmse = run.metrics[f"{prefix}{joint}_moment_rmse_Nm_per_kg"]
             r = run.metrics[f"{prefix}{joint}_moment_r"]
             print(f"  {side:<5} {joint:<5} RMSE {rmse:.3f} N·m/kg, r {r:.4f}")
-    path = write_moments_sto(Path(out_dir) / "subject01_moments.sto", run.result)
+    path = write_moments_sto(Path(out_dir) / "subject01_moments.sto", run.result, overwrite=True)
     print(f"wrote {path}")
 
     # The same trial from plain arrays: a subject, a trajectory, per-foot reactions.
