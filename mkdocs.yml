@@ -4,6 +4,7 @@ repo_url: ""
 docs_dir: docs
 nav:
   - Getting started: index.md
+  - Your own trial: trial.md
   - Conventions: conventions.md
   - Body model: body-model.md
   - Contact and inverse dynamics: inverse.md

@@ -39,9 +39,13 @@ from .forward import (
 from .frames import build_segment_frame, relative_rotation_from_landmarks, solve_wahba
 from .gait import WinterGait, load_winter
 from .inverse import InverseDynamicsResult, inverse_dynamics
+from .io.opensim_trial import load_opensim_trial
+from .io.winter import load_winter_trial
 from .model import BodyModel, load_model
 from .subjects import dumas_mean_subject, winter_subject
 from .trajectory import Trajectory, winter_stride_trajectory
+from .trial import FootEvents, FootPose, FootReaction, Trial, detect_foot_events
+from .trial_analysis import run_trial_inverse, tune_trial_contact
 from .underactuated import UnderactuatedConfig, UnderactuatedResult, fit_underactuated
 from .urdf import build_urdf, write_urdf
 
@@ -55,7 +59,10 @@ __all__ = [
     "ContactParams",
     "DataError",
     "FitError",
+    "FootEvents",
     "FootGeometry",
+    "FootPose",
+    "FootReaction",
     "HumanbodyError",
     "InputError",
     "InverseDynamicsResult",
@@ -69,6 +76,7 @@ __all__ = [
     "StepTorque",
     "Subject",
     "Trajectory",
+    "Trial",
     "UnderactuatedConfig",
     "UnderactuatedResult",
     "WinterGait",
@@ -78,6 +86,7 @@ __all__ = [
     "compute_body_segments",
     "compute_contact_forces",
     "compute_segment_inertia",
+    "detect_foot_events",
     "dumas_mean_subject",
     "equivalent_ellipsoid",
     "fit_contact",
@@ -85,11 +94,15 @@ __all__ = [
     "forward_dynamics",
     "inverse_dynamics",
     "load_model",
+    "load_opensim_trial",
     "load_winter",
+    "load_winter_trial",
     "relative_rotation_from_landmarks",
+    "run_trial_inverse",
     "simulate",
     "simulate_batch",
     "solve_wahba",
+    "tune_trial_contact",
     "winter_reference",
     "winter_stride_trajectory",
     "winter_subject",
