@@ -243,6 +243,25 @@ def test_force_data_must_cover_the_kinematics(tmp_path):
         load_opensim_trial(folder / SETUP.name)
 
 
+def test_a_foot_never_loaded_is_refused(tmp_path):
+    """The left plate's force zeroed: that foot has no stance, its reaction is unknown."""
+    require_opensim()
+    folder = _copy(tmp_path)
+    path = folder / "subject01_walk1_grf.mot"
+    lines = path.read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("time"))
+    labels = lines[start].split()
+    column = labels.index("1_ground_force_vy")
+    rows = []
+    for line in lines[start + 1 :]:
+        values = line.split()
+        values[column] = "0"
+        rows.append("\t".join(values))
+    path.write_text("\n".join([*lines[: start + 1], *rows]) + "\n")
+    with pytest.raises(DataError, match="left foot's vertical force never exceeds 20 N"):
+        load_opensim_trial(folder / SETUP.name)
+
+
 def test_an_osim_opensim_cannot_load(tmp_path):
     require_opensim()
     folder = _copy(tmp_path)

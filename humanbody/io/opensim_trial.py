@@ -393,6 +393,15 @@ def load_opensim_trial(
         )
         for side in SIDES
     }
+    for side in SIDES:
+        e = events[side]
+        if not (e.heel_strike_s.size or e.toe_off_s.size or e.initially_loaded):
+            raise DataError(
+                f"{setup.external_loads_file}: the {side} foot's vertical force never exceeds"
+                f" {event_threshold_N:g} N in {time_s[0]:g}–{time_s[-1]:g} s; humanbody needs"
+                " each foot's measured reaction over a stance (a foot off the plates has an"
+                " unknown, not a zero, reaction)"
+            )
     sole_angles, ankle_height = _flat_foot(landmarks, reactions, events, time_s)
     foot = compute_foot_geometry(
         landmarks, sole_line_angle_rad=sole_angles, ankle_height_m=ankle_height
