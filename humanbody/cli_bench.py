@@ -19,13 +19,26 @@ One process, one model: Winter's planar body with its 8 sole contact points. Mea
 5. **Inverse dynamics of Winter's stride** with the tuned soft contact
    (:func:`humanbody.inverse.inverse_dynamics`) and **one contact tuning**
    (:func:`humanbody.fit.fit_contact`, default options), wall time.
+6. **Inverse dynamics of an OpenSim trial** (``--opensim-setup``, by default the shipped
+   subject01 walk), against **OpenSim's own** ``InverseDynamicsTool.run()`` on the same
+   setup in the same rounds (:func:`humanbody.io.opensim_tool.run_opensim_inverse_dynamics`,
+   its ``wall_s``: ``run()`` alone, which reads the model and the files, filters, computes
+   and writes its .sto): (a) from the files to the moments in one process,
+   :func:`humanbody.io.opensim_trial.load_opensim_trial` + :func:`humanbody.model.load_model`
+   + :func:`humanbody.inverse.inverse_dynamics` with the measured reactions (each stage
+   also reported on its own); (c) the core inverse dynamics alone, the trial's q, v, a and
+   reactions given, per call over many calls. Ratios ``trial_id_vs_opensim_id_tool`` and
+   ``trial_core_id_vs_opensim_id_tool``. Needs ``opensim`` (``humanbody[opensim]``):
+   without it the bench says so and measures the rest. :func:`run_trial_benchmark` runs
+   this part alone (``--trial-only``).
 
 MuJoCo is optional (``pip install humanbody[bench]``): without it the bench says so and
 measures the rest. The contact models differ (MuJoCo's default soft constraints against
 the paper's spring-dampers); what is compared is the cost of a step of each on the same
 bodies and motion. ``--json`` prints one object with ``"timings_us"`` (every median),
 ``"spread_us"`` (quartiles, min, max, rounds), ``"ratios"`` and the machine. Ratios are
-ratios of medians measured in the same rounds; the targets are issue 6's.
+ratios of medians measured in the same rounds; the targets are issue 6's (and issue 11's
+for the trial).
 
 Exit codes: 0 success (targets are reported, not enforced), 1 an error reported in one
 line, 2 bad usage (argparse).
@@ -48,6 +61,7 @@ from dataclasses import dataclass
 from .exceptions import HumanbodyError
 
 __all__ = [
+    "DEFAULT_TRIAL_SETUP",
     "TARGETS",
     "add_arguments",
     "build_mujoco_model",
@@ -55,16 +69,26 @@ __all__ = [
     "main",
     "run",
     "run_benchmark",
+    "run_trial_benchmark",
 ]
 
-#: Issue 6's targets: ratios (≤) and wall times [µs] (≤).
+#: Issue 6's targets (and issue 11's, ``trial_*``): ratios (≤) and wall times [µs] (≤).
 TARGETS = {
     "step_vs_mujoco_step": 1.0,
     "batch256_vs_mujoco_rollout": 0.3,
     "batch256_vs_cpp_aba_limit": 1.5,
     "inverse_dynamics_stride_us": 1.0e3,
     "contact_tuning_us": 2.0e6,
+    "trial_id_vs_opensim_id_tool": 0.1,
+    "trial_core_id_vs_opensim_id_tool": 0.01,
 }
+#: The trial measured by default: OpenSim's subject01 walk shipped in humanbody/data.
+DEFAULT_TRIAL_SETUP = os.path.join(
+    os.path.dirname(os.path.abspath(__file__)),
+    "data",
+    "opensim_subject01_walk1",
+    "subject01_Setup_InverseDynamics.xml",
+)
 BATCH_SIZES = (64, 256, 1024)
 THREADS = (1, 2)
 ABA_LIMIT_STATES = 4096
@@ -77,10 +101,11 @@ class _Settings:
     rounds: int  # interleaved repetitions of every measurement
     state_steps: int  # rollouts × steps per batched measurement
     id_calls: int  # inverse-dynamics calls per round
+    trial_core_calls: int  # core trial inverse-dynamics calls per round
 
 
-_FULL = _Settings(steps=5000, rounds=5, state_steps=25_600, id_calls=40)
-_QUICK = _Settings(steps=1000, rounds=2, state_steps=2_048, id_calls=1)
+_FULL = _Settings(steps=5000, rounds=5, state_steps=25_600, id_calls=40, trial_core_calls=200)
+_QUICK = _Settings(steps=1000, rounds=2, state_steps=2_048, id_calls=1, trial_core_calls=5)
 
 
 # --- scenario ----------------------------------------------------------------------------
@@ -285,6 +310,12 @@ def _versions() -> dict:
         versions["mujoco"] = mujoco.__version__
     except ImportError:
         versions["mujoco"] = None
+    try:
+        import opensim
+
+        versions["opensim"] = opensim.__version__
+    except ImportError:
+        versions["opensim"] = None
     return versions
 
 
@@ -481,10 +512,101 @@ def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dic
     return {"inverse_dynamics_stride": stride_id, "contact_tuning": tuning}, once
 
 
+#: The stages of the trial's inverse dynamics from its files, each also reported alone.
+TRIAL_STAGES = ("trial_stage_load_opensim_trial", "trial_stage_load_model", "trial_stage_inverse")
+
+
+def _trial_measurements(
+    settings: _Settings, notes: list[str], setup: str, strict: bool
+) -> tuple[dict, dict[str, list[float]]]:
+    """(name → measure() of the trial's inverse dynamics from its files, of the core
+    inverse dynamics alone and of OpenSim's InverseDynamicsTool; the per-stage samples of
+    the from-files measure, filled as it runs).
+
+    Without ``opensim`` nothing is measured (a note says so). A trial that fails to load
+    raises when ``strict`` (a setup the user named), else becomes a note.
+    """
+    from .exceptions import MissingDependencyError
+    from .inverse import inverse_dynamics
+    from .io.opensim_tool import run_opensim_inverse_dynamics
+    from .io.opensim_trial import load_opensim_trial
+    from .model import load_model
+
+    try:
+        trial = load_opensim_trial(setup)
+        body = load_model(trial.subject)
+    except MissingDependencyError as error:
+        notes.append(
+            f"trial inverse dynamics and OpenSim's InverseDynamicsTool not measured: {error}"
+        )
+        return {}, {}
+    except HumanbodyError as error:
+        if strict:
+            raise
+        notes.append(f"trial inverse dynamics not measured, the trial does not load: {error}")
+        return {}, {}
+    stages: dict[str, list[float]] = {name: [] for name in TRIAL_STAGES}
+    recording = [False]  # the warm-up call is not recorded
+
+    def id_of(body, trial):
+        return inverse_dynamics(
+            body, trial.trajectory, measured_grf=trial, left_foot="model", periodic=False
+        )
+
+    def from_files() -> float:
+        start = time.perf_counter()
+        loaded = load_opensim_trial(setup)
+        loaded_at = time.perf_counter()
+        model = load_model(loaded.subject)
+        modelled_at = time.perf_counter()
+        id_of(model, loaded)
+        end = time.perf_counter()
+        if recording[0]:
+            for name, span in zip(
+                TRIAL_STAGES,
+                (loaded_at - start, modelled_at - loaded_at, end - modelled_at),
+                strict=True,
+            ):
+                stages[name].append(1e6 * span)
+        recording[0] = True
+        return 1e6 * (end - start)
+
+    def core() -> float:
+        start = time.perf_counter()
+        for _ in range(settings.trial_core_calls):
+            id_of(body, trial)
+        return 1e6 * (time.perf_counter() - start) / settings.trial_core_calls
+
+    def opensim_tool() -> float:
+        return 1e6 * run_opensim_inverse_dynamics(setup).wall_s
+
+    notes.append(
+        f"trial: {os.path.basename(setup)}, {trial.trajectory.n_samples} frames"
+        f" {trial.trajectory.time_s[0]:g}–{trial.trajectory.time_s[-1]:g} s, measured"
+        " reactions on both feet; from files = load_opensim_trial + load_model +"
+        " inverse_dynamics (no file written); OpenSim = InverseDynamicsTool.run() alone"
+        f" (reads, filters, computes, writes its .sto); core: {settings.trial_core_calls}"
+        " calls per round"
+    )
+    measures = {
+        "trial_id_from_files": from_files,
+        "trial_core_id": core,
+        "opensim_id_tool": opensim_tool,
+    }
+    return measures, stages
+
+
 def _ratio(timings: dict, numerator: str, denominator: str) -> float | None:
     if numerator in timings and denominator in timings and timings[denominator] > 0.0:
         return timings[numerator] / timings[denominator]
     return None
+
+
+def _trial_ratios(timings: dict) -> dict:
+    return {
+        "trial_id_vs_opensim_id_tool": _ratio(timings, "trial_id_from_files", "opensim_id_tool"),
+        "trial_core_id_vs_opensim_id_tool": _ratio(timings, "trial_core_id", "opensim_id_tool"),
+    }
 
 
 def _ratios(timings: dict) -> dict:
@@ -493,6 +615,7 @@ def _ratios(timings: dict) -> dict:
         "step_vs_mujoco_native": _ratio(timings, "step_simulate", "step_mujoco_native"),
         "batch256_vs_mujoco_rollout": _ratio(timings, "batch_n256_t1", "mujoco_rollout_n256_t1"),
         "batch256_vs_cpp_aba_limit": _ratio(timings, "batch_n256_t1", "aba_limit_t1"),
+        **_trial_ratios(timings),
     }
     for n in BATCH_SIZES:
         for threads in THREADS:
@@ -506,12 +629,76 @@ def _ratios(timings: dict) -> dict:
     return ratios
 
 
-def run_benchmark(quick: bool = False, use_mujoco: bool = True) -> dict:
+def _rounds(measures: dict[str, Callable[[], float]], rounds: int) -> dict[str, list[float]]:
+    """Every measure once to warm up (first calls allocate, import and compile), then
+    ``rounds`` interleaved rounds: name → samples."""
+    samples: dict[str, list[float]] = {name: [] for name in measures}
+    for measure in measures.values():
+        measure()
+    for _ in range(rounds):
+        for name, measure in measures.items():
+            samples[name].append(measure())
+    return samples
+
+
+def run_trial_benchmark(setup: str | None = None, quick: bool = False) -> dict:
+    """Only the trial's measurements (item 6 of the module docstring), in interleaved rounds.
+
+    Args:
+        setup: An OpenSim InverseDynamicsTool setup .xml (default
+            :data:`DEFAULT_TRIAL_SETUP`, OpenSim's subject01 walk).
+        quick: 2 rounds and 5 core calls per round instead of 5 and 200.
+
+    Returns:
+        ``{"machine", "versions", "settings", "timings_us", "spread_us", "ratios",
+        "targets", "notes"}`` as :func:`run_benchmark`, with the trial's entries only
+        (``timings_us`` and ``ratios`` empty, and a note, without ``opensim``).
+
+    Raises:
+        HumanbodyError: The trial cannot be loaded or OpenSim's tool fails on it.
+    """
+    settings = _QUICK if quick else _FULL
+    notes: list[str] = []
+    setup = DEFAULT_TRIAL_SETUP if setup is None else os.fspath(setup)
+    measures, stages = _trial_measurements(settings, notes, setup, strict=True)
+    samples = _rounds(measures, settings.rounds)
+    samples.update({name: values for name, values in stages.items() if values})
+    spread = {name: _summary(values) for name, values in samples.items()}
+    timings = {name: summary["median"] for name, summary in spread.items()}
+    notes.append(f"{settings.rounds} interleaved rounds after one warm-up call of each")
+    return {
+        "machine": _machine(),
+        "versions": _versions(),
+        "settings": {
+            "quick": quick,
+            "rounds": settings.rounds,
+            "trial_setup": setup,
+            "trial_core_calls": settings.trial_core_calls,
+        },
+        "timings_us": timings,
+        "spread_us": spread,
+        "ratios": {k: v for k, v in _trial_ratios(timings).items() if v is not None},
+        "targets": {k: v for k, v in TARGETS.items() if k.startswith("trial_")},
+        "notes": notes,
+    }
+
+
+def run_benchmark(
+    quick: bool = False,
+    use_mujoco: bool = True,
+    trial: bool = True,
+    opensim_setup: str | None = None,
+) -> dict:
     """Run every measurement in interleaved rounds; the JSON document of ``--json``.
 
     Args:
         quick: A short run (1,000 steps, 2 rounds, small batches) for tests.
         use_mujoco: Measure MuJoCo when it is installed.
+        trial: Measure an OpenSim trial's inverse dynamics against OpenSim's tool when
+            ``opensim`` is installed.
+        opensim_setup: The trial's InverseDynamicsTool setup (default
+            :data:`DEFAULT_TRIAL_SETUP`); a setup given that does not load is an error,
+            the default one that does not load a note.
 
     Returns:
         ``{"machine", "versions", "settings", "timings_us", "spread_us", "ratios",
@@ -554,12 +741,17 @@ def run_benchmark(quick: bool = False, use_mujoco: bool = True) -> dict:
         measures[f"aba_limit_t{threads}"] = _aba_limit(scenario.body, q_all, v_all, threads)
     gait_measures, once = _gait_measurements(settings, notes)
     measures.update(gait_measures)
-    samples: dict[str, list[float]] = {name: [] for name in measures}
-    for measure in measures.values():  # warm-up: first calls allocate and import
-        measure()
-    for _ in range(settings.rounds):
-        for name, measure in measures.items():
-            samples[name].append(measure())
+    stages: dict[str, list[float]] = {}
+    if trial:
+        trial_setup = DEFAULT_TRIAL_SETUP if opensim_setup is None else os.fspath(opensim_setup)
+        trial_measures, stages = _trial_measurements(
+            settings, notes, trial_setup, strict=opensim_setup is not None
+        )
+        measures.update(trial_measures)
+    else:
+        notes.append("trial inverse dynamics not measured (trial=False)")
+    samples = _rounds(measures, settings.rounds)
+    samples.update({name: values for name, values in stages.items() if values})
     for name, value in once.items():
         samples[name] = [value]
     spread = {name: _summary(values) for name, values in samples.items()}
@@ -580,6 +772,10 @@ def run_benchmark(quick: bool = False, use_mujoco: bool = True) -> dict:
             "batch_state_steps": settings.state_steps,
             "batch_sizes": list(BATCH_SIZES),
             "threads": list(THREADS),
+            "trial_setup": (DEFAULT_TRIAL_SETUP if opensim_setup is None else opensim_setup)
+            if trial
+            else None,
+            "trial_core_calls": settings.trial_core_calls,
         },
         "timings_us": timings,
         "spread_us": spread,
@@ -600,6 +796,12 @@ _LABELS = {
     "inverse_dynamics_stride": ("inverse dynamics of the stride", "µs/stride"),
     "contact_tuning": ("contact tuning (fit_contact)", "µs"),
     "contact_tuning_first_call": ("contact tuning, first call of the process", "µs"),
+    "trial_id_from_files": ("trial ID from its files (load + model + ID)", "µs/trial"),
+    "trial_stage_load_opensim_trial": ("  of which load_opensim_trial", "µs/trial"),
+    "trial_stage_load_model": ("  of which load_model", "µs/trial"),
+    "trial_stage_inverse": ("  of which inverse_dynamics", "µs/trial"),
+    "trial_core_id": ("trial ID, core (q, v, a, reactions given)", "µs/trial"),
+    "opensim_id_tool": ("OpenSim InverseDynamicsTool.run()", "µs/trial"),
 }
 
 
@@ -620,7 +822,8 @@ def format_report(document: dict) -> str:
     lines = [
         f"humanbody bench: {machine['cpu']}, {machine['nproc']} CPUs, load average"
         f" {machine['load_average_at_start']} at start; pinocchio {versions['pinocchio']},"
-        f" numpy {versions['numpy']}, MuJoCo {versions['mujoco'] or 'not installed'}",
+        f" numpy {versions['numpy']}, MuJoCo {versions['mujoco'] or 'not installed'},"
+        f" OpenSim {versions.get('opensim') or 'not installed'}",
         "",
         f"{'measurement':<44}{'median':>11}{'q1 – q3':>21}  unit",
     ]
@@ -659,7 +862,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.description = (
         "Time one simulation step, batched rollouts, the C++ ABA limit, the inverse dynamics"
         " of Winter's stride and one contact tuning, against MuJoCo when it is installed,"
-        " in one process; print medians with their spread and the ratios."
+        " and an OpenSim trial's inverse dynamics against OpenSim's InverseDynamicsTool"
+        " when opensim is installed, in one process; print medians with their spread and"
+        " the ratios."
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument(
@@ -668,12 +873,40 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--no-mujoco", action="store_true", help="do not measure MuJoCo even if installed"
     )
+    parser.add_argument(
+        "--opensim-setup",
+        metavar="SETUP.xml",
+        default=None,
+        help="the OpenSim trial whose inverse dynamics is timed against OpenSim's"
+        " InverseDynamicsTool (default: the shipped subject01 walk)",
+    )
+    trial = parser.add_mutually_exclusive_group()
+    trial.add_argument(
+        "--trial-only",
+        action="store_true",
+        help="measure only the trial's inverse dynamics against OpenSim's tool",
+    )
+    trial.add_argument(
+        "--no-trial", action="store_true", help="do not measure the trial (nor OpenSim)"
+    )
     parser.add_argument("--out", default=None, help="also write the JSON document to this file")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``humanbody bench`` with parsed arguments; returns the exit code."""
-    document = run_benchmark(quick=args.quick, use_mujoco=not args.no_mujoco)
+    from .exceptions import InputError
+
+    if args.no_trial and args.opensim_setup is not None:
+        raise InputError("--opensim-setup names the trial that --no-trial leaves out")
+    if args.trial_only:
+        document = run_trial_benchmark(args.opensim_setup, quick=args.quick)
+    else:
+        document = run_benchmark(
+            quick=args.quick,
+            use_mujoco=not args.no_mujoco,
+            trial=not args.no_trial,
+            opensim_setup=args.opensim_setup,
+        )
     if args.out:
         with open(args.out, "w", encoding="utf-8") as handle:
             json.dump(document, handle, indent=2)
