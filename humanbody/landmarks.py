@@ -38,7 +38,7 @@ from ._validate import finite_array
 from .anthropometry import FootGeometry
 from .exceptions import DataError, InputError
 from .model import BodyModel
-from .trajectory import Trajectory
+from .trajectory import Trajectory, planar_root_motion
 
 __all__ = [
     "LANDMARKS",
@@ -230,13 +230,7 @@ def trajectory_from_landmarks(
     w, dw = rate[:, 2], acceleration[:, 2]
     v = np.zeros((n, model.nv))
     a = np.zeros((n, model.nv))
-    s_v = np.stack([-origin_v[:, 1], origin_v[:, 0]], 1)
-    acc = origin_a - w[:, None] * s_v
-    v[:, 0] = cos * origin_v[:, 0] + sin * origin_v[:, 1]
-    v[:, 1] = -sin * origin_v[:, 0] + cos * origin_v[:, 1]
-    a[:, 0] = cos * acc[:, 0] + sin * acc[:, 1]
-    a[:, 1] = -sin * acc[:, 0] + cos * acc[:, 1]
-    v[:, 2], a[:, 2] = w, dw
+    v[:, :3], a[:, :3] = planar_root_motion(pelvis, origin_v, origin_a, w, dw)
     for k, name in enumerate(names):
         q[:, body.q_index(name)] = angles[name]
         v[:, body.v_index(name)] = rate[:, 3 + k]

@@ -43,7 +43,13 @@ from .exceptions import InputError
 from .gait import WinterGait, load_winter, resample_cycle, shift_half_stride
 from .model import BodyModel
 
-__all__ = ["Trajectory", "resample_trajectory", "segment_pitches", "winter_stride_trajectory"]
+__all__ = [
+    "Trajectory",
+    "planar_root_motion",
+    "resample_trajectory",
+    "segment_pitches",
+    "winter_stride_trajectory",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,6 +87,43 @@ class Trajectory:
     def n_samples(self) -> int:
         """Number of samples."""
         return int(np.shape(self.time_s)[0])
+
+
+def planar_root_motion(
+    pitch_rad: np.ndarray,
+    origin_velocity_m_s: np.ndarray,
+    origin_acceleration_m_s2: np.ndarray,
+    angular_velocity_rad_s: np.ndarray,
+    angular_acceleration_rad_s2: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The planar root joint's v and a, (n, 3) each, from the pelvis origin's world motion.
+
+    Pinocchio's planar joint has its linear velocity in the pelvis frame: v = Rᵀ ṗ, and its
+    acceleration a = Rᵀ (p̈ − ω S ṗ) (the time derivative of Rᵀ ṗ is Rᵀ p̈ − ω S Rᵀ ṗ, S the
+    90° rotation), followed by ω and ω̇.
+    """
+    cos, sin = np.cos(pitch_rad), np.sin(pitch_rad)
+    velocity, acceleration = origin_velocity_m_s, origin_acceleration_m_s2
+    omega = angular_velocity_rad_s
+    s_v = np.stack([-velocity[:, 1], velocity[:, 0]], 1)
+    acc = acceleration - omega[:, None] * s_v
+    v = np.stack(
+        [
+            cos * velocity[:, 0] + sin * velocity[:, 1],
+            -sin * velocity[:, 0] + cos * velocity[:, 1],
+            omega,
+        ],
+        axis=1,
+    )
+    a = np.stack(
+        [
+            cos * acc[:, 0] + sin * acc[:, 1],
+            -sin * acc[:, 0] + cos * acc[:, 1],
+            angular_acceleration_rad_s2,
+        ],
+        axis=1,
+    )
+    return v, a
 
 
 def segment_pitches(body: BodyModel, gait: WinterGait) -> dict[str, np.ndarray]:
@@ -157,14 +200,7 @@ def winter_stride_trajectory(body: BodyModel, gait: WinterGait | None = None) ->
     origin_v = hip_v + w[:, None] * perp
     origin_a = hip_a + dw[:, None] * perp - (w**2)[:, None] * r
     q[:, 0:2], q[:, 2], q[:, 3] = origin, cos, sin
-    # Pelvis-frame components: v = Rᵀ ṗ, a = Rᵀ (p̈ − ω S ṗ).
-    s_v = np.stack([-origin_v[:, 1], origin_v[:, 0]], 1)
-    acc = origin_a - w[:, None] * s_v
-    v[:, 0] = cos * origin_v[:, 0] + sin * origin_v[:, 1]
-    v[:, 1] = -sin * origin_v[:, 0] + cos * origin_v[:, 1]
-    a[:, 0] = cos * acc[:, 0] + sin * acc[:, 1]
-    a[:, 1] = -sin * acc[:, 0] + cos * acc[:, 1]
-    v[:, 2], a[:, 2] = w, dw
+    v[:, :3], a[:, :3] = planar_root_motion(phi, origin_v, origin_a, w, dw)
 
     for side in ("right", "left"):
         parent = "pelvis"
