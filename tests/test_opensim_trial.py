@@ -131,6 +131,27 @@ def test_events_within_one_frame_of_the_crossings(trials):
     )
 
 
+def test_treadmill_frame_changes_no_moment(trials):
+    """subject01 walks on a treadmill: its flat feet move back at the belts' 1.13 m/s. The
+    trial is expressed in the belts' frame, a Galilean change of frame: every joint moment
+    must be the same as in the lab frame (1e-6 N·m: the splines reproduce the added linear
+    motion to rounding), and the loaded feet must now stand still."""
+    trial = trials["dumas2007"]
+    assert trial.notes["belt_velocity_m_s"] == pytest.approx(-1.13, abs=0.05)
+    lab = load_opensim_trial(SETUP, treadmill="no")
+    assert lab.notes["belt_velocity_m_s"] == 0.0
+    moving, still = run_trial_inverse(lab).result, run_trial_inverse(trial).result
+    for name, torque in still.joint_torque_Nm.items():
+        np.testing.assert_allclose(moving.joint_torque_Nm[name], torque, atol=1e-6)
+    # One foot placement each: the right's single support, the left's first one.
+    first = trial.time_s < trial.events["right"].heel_strike_s[0]
+    for side, rows in (("right", True), ("left", first)):
+        flat = trial.phase_mask(side, "single_support") & rows
+        ankle_x = trial.reactions[side].measured_foot.origin_in_world_m[flat, 0]
+        lab_x = lab.reactions[side].measured_foot.origin_in_world_m[flat, 0]
+        assert np.ptp(ankle_x) < 0.25 * np.ptp(lab_x)
+
+
 def test_trial_subject_and_notes(trials):
     """Mass from the model (72.6 kg), lengths from the posed joints, the hips' separation
     reported (~2 cm here)."""

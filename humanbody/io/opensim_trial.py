@@ -16,7 +16,11 @@ loader reads what OpenSim's ``InverseDynamicsTool`` reads, and prepares it the s
    sampled at the coordinates' times (linear interpolation of the plates' own rate), each
    reaction relative to the measured foot (:class:`~humanbody.trial.FootPose`); each
    foot's events from its own vertical force at the plates' rate (threshold 20 N);
-4. optionally reference joint moments: OpenSim's own output for the setup (a storage with
+4. on a treadmill (the feet move backwards while flat on the belts), everything is
+   expressed in the frame moving with the belts: a Galilean change of frame, which leaves
+   every force and moment as it is and makes the feet stand still while loaded, as the
+   contact law's touchdown anchors assume (``notes["belt_velocity_m_s"]``);
+5. optionally reference joint moments: OpenSim's own output for the setup (a storage with
    ``hip_flexion_r_moment``, ``knee_angle_r_moment``, ``ankle_angle_r_moment`` and ``_l``).
 
 Body inertials: Dumas (2007) scaled to the subject (mass from the model, segment lengths
@@ -292,11 +296,63 @@ def _stature_m(sex: str, lengths: Mapping[str, float]) -> float:
 _FLAT_FOOT_FRACTIONS = (0.25, 0.45)
 
 
+def _flat_frames(events, time_s: np.ndarray) -> dict[str, np.ndarray]:
+    """Per side, the frames of the flat part of each complete stance (bool, (n,))."""
+    out = {}
+    for side in SIDES:
+        flat = np.zeros(time_s.shape[0], dtype=bool)
+        strikes, offs = events[side].heel_strike_s, events[side].toe_off_s
+        for strike in strikes:
+            later = offs[offs > strike]
+            if later.size:
+                a, b = strike + np.array(_FLAT_FOOT_FRACTIONS) * (later[0] - strike)
+                flat |= (time_s >= a) & (time_s <= b)
+        out[side] = flat
+    return out
+
+
+#: A foot flat on the ground that moves faster than this is on a moving belt: walking
+#: overground, a flat foot's ankle moves by a few cm/s at most.
+_BELT_SPEED_MIN_M_S = 0.2
+
+
+def _belt_velocity(
+    landmarks: Mapping[str, np.ndarray], flat: Mapping[str, np.ndarray], time_s: np.ndarray
+) -> float:
+    """The belts' velocity [m/s] (0 overground): the median forward velocity of the ankles
+    while their feet are flat on the ground."""
+    speeds = [
+        np.gradient(np.asarray(landmarks[f"{side}_ankle"])[:, 0], time_s)[flat[side]]
+        for side in SIDES
+    ]
+    speeds = np.concatenate(speeds)
+    if speeds.size < 2:
+        return 0.0
+    velocity = float(np.median(speeds))
+    return velocity if abs(velocity) > _BELT_SPEED_MIN_M_S else 0.0
+
+
+def _to_belt_frame(
+    landmarks: dict, reactions: Mapping[str, dict], belt_m_s: float, time_s: np.ndarray
+) -> None:
+    """Express every point in the frame moving with the belts (x − v·(t − t₀)): a Galilean
+    change of frame, so forces, moments and the joint moments they make are unchanged,
+    and the feet stand still while on the belts, as overground (the contact law's anchors
+    need that)."""
+    shift = belt_m_s * (time_s - time_s[0])
+    for key, value in landmarks.items():
+        moved = np.array(value, dtype=float)
+        moved[:, 0] -= shift
+        landmarks[key] = moved
+    for reaction in reactions.values():
+        reaction["cop"] = np.array(reaction["cop"], dtype=float)
+        reaction["cop"][:, 0] -= shift
+
+
 def _flat_foot(
     landmarks: Mapping[str, np.ndarray],
     reactions: Mapping[str, Mapping[str, np.ndarray]],
-    events,
-    time_s: np.ndarray,
+    flat_frames: Mapping[str, np.ndarray],
 ) -> tuple[dict[str, float], float | None]:
     """Where the sole is, from the feet standing flat on the plates: per side the angle of
     the heel → toe line above the floor, and the ankle's height above the floor (the
@@ -308,14 +364,7 @@ def _flat_foot(
         toe = np.asarray(landmarks[f"{side}_toe"])[:, :2]
         ankle = np.asarray(landmarks[f"{side}_ankle"])[:, :2]
         floor = reactions[side]["cop"][:, 1]
-        flat = np.zeros(time_s.shape[0], dtype=bool)
-        strikes, offs = events[side].heel_strike_s, events[side].toe_off_s
-        for strike in strikes:
-            later = offs[offs > strike]
-            if later.size:
-                a, b = strike + np.array(_FLAT_FOOT_FRACTIONS) * (later[0] - strike)
-                flat |= (time_s >= a) & (time_s <= b)
-        flat &= np.isfinite(floor)
+        flat = flat_frames[side] & np.isfinite(floor)
         if flat.sum() < 2:
             continue
         line = np.arctan2(toe[flat, 1] - heel[flat, 1], toe[flat, 0] - heel[flat, 0])
@@ -351,6 +400,7 @@ def load_opensim_trial(
     reference_moments: str | os.PathLike[str] | None = None,
     event_threshold_N: float = DEFAULT_EVENT_THRESHOLD_N,
     min_phase_s: float = DEFAULT_MIN_PHASE_S,
+    treadmill: str = "auto",
 ) -> Trial:
     """A trial from an OpenSim InverseDynamicsTool setup (module docstring).
 
@@ -366,6 +416,9 @@ def load_opensim_trial(
             directory or beside the setup, else none.
         event_threshold_N: Vertical force threshold of the events [N].
         min_phase_s: Shortest contact or swing that makes events [s].
+        treadmill: ``"auto"`` (default): when the feet move backwards while flat on the
+            ground (a treadmill's belts), express the trial in the belts' frame (module
+            docstring); ``"no"``: keep the lab frame.
 
     Returns:
         The trial, with ``notes``: the largest distance between the two hips' sagittal
@@ -402,7 +455,12 @@ def load_opensim_trial(
                 " each foot's measured reaction over a stance (a foot off the plates has an"
                 " unknown, not a zero, reaction)"
             )
-    sole_angles, ankle_height = _flat_foot(landmarks, reactions, events, time_s)
+    one_of("treadmill", treadmill, ("auto", "no"))
+    flat = _flat_frames(events, time_s)
+    belt = _belt_velocity(landmarks, flat, time_s) if treadmill == "auto" else 0.0
+    if belt != 0.0:
+        _to_belt_frame(landmarks, reactions, belt, time_s)
+    sole_angles, ankle_height = _flat_foot(landmarks, reactions, flat)
     foot = compute_foot_geometry(
         landmarks, sole_line_angle_rad=sole_angles, ankle_height_m=ankle_height
     )
@@ -453,6 +511,7 @@ def load_opensim_trial(
             "lowpass_cutoff_hz": setup.lowpass_cutoff_hz,
             "ankle_height_m": foot.ankle_height_m,
             "floor_height_m": _floor_height(reactions),
+            "belt_velocity_m_s": belt,
             **{f"sole_line_angle_{k}_rad": v for k, v in sole_angles.items()},
             "model_file": str(setup.model_file),
             "bsip": bsip,
