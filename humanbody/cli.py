@@ -75,7 +75,8 @@ def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="humanbody",
         description="Human gait dynamics on Pinocchio: body model, contact, inverse and "
-        "forward dynamics of Winter's walk, replay.",
+        "forward dynamics, replay; of Winter's (1990) walk, or of your own trial "
+        "(--opensim-setup SETUP.xml on inverse, tune, simulate, replay and demo).",
     )
     from . import __version__
 
@@ -94,13 +95,13 @@ _COMMANDS = {
         "cli_inverse",
         "add_inverse_arguments",
         "run_inverse",
-        "inverse dynamics of Winter's stride (measured and tuned contact)",
+        "inverse dynamics of Winter's stride or an OpenSim trial (measured and tuned contact)",
     ),
     "tune": (
         "cli_inverse",
         "add_tune_arguments",
         "run_tune",
-        "tune the contact constants K and D against Winter's ground reactions",
+        "tune the contact constants K and D against a trial's ground reactions",
     ),
     "simulate": (
         "cli_simulate",
@@ -118,7 +119,7 @@ _COMMANDS = {
         "cli_bench",
         "add_arguments",
         "run",
-        "speed benchmark against MuJoCo and the C++ ABA limit",
+        "speed benchmark against MuJoCo, the C++ ABA limit and OpenSim's inverse dynamics",
     ),
     "demo": (
         "demo",
