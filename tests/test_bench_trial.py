@@ -9,24 +9,15 @@ from __future__ import annotations
 
 import json
 import math
-import os
 
 import pytest
+from opensim_peer import require_opensim
 
 from humanbody import cli_bench
 from humanbody.cli_bench import TRIAL_STAGES, format_report
 
 TIMINGS = ("trial_id_from_files", "trial_core_id", "opensim_id_tool", *TRIAL_STAGES)
 RATIOS = ("trial_id_vs_opensim_id_tool", "trial_core_id_vs_opensim_id_tool")
-
-
-def require_opensim():
-    """The opensim module, or skip the test; on CI (``CI`` set) a missing opensim fails."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 def positive_finite(value) -> bool:

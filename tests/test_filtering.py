@@ -10,13 +10,13 @@ forward-backward 3rd-order design, a constant, and a straight line.
 
 from __future__ import annotations
 
-import os
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
 import pytest
 import scipy.signal
+from opensim_peer import require_opensim
 
 from humanbody.exceptions import InputError
 from humanbody.filtering import (
@@ -39,15 +39,6 @@ OPENSIM_RELATIVE_TOLERANCE = 1e-8
 # The pipeline's times are the same IEEE additions in both (2·t0 − t, then t += dt); 1e-12 s
 # only allows a compiler's reordering or fused multiply-add.
 TIME_TOLERANCE_S = 1e-12
-
-
-def require_opensim():
-    """The opensim module; skip without it, but fail on CI (``CI`` set)."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 def opensim_columns(opensim, sto):

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
 import shutil
 import subprocess
 import sys
@@ -21,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from opensim_peer import require_opensim
 
 import humanbody
 from humanbody.exceptions import DataError, InputError, MissingDependencyError, ModelError
@@ -38,15 +38,6 @@ MODEL = DATA / "subject01_simbody.osim"
 IK = DATA / "subject01_walk1_ik.mot"
 SETUP = DATA / "subject01_Setup_InverseDynamics.xml"
 STORED_ID = DATA / "inverse_dynamics.sto"
-
-
-def require_opensim():
-    """The opensim module, or skip the test; on CI (``CI`` set) a missing opensim fails."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 # ---------------------------------------------------------------------------------------

@@ -7,12 +7,12 @@ edited copies for each malformed case, and OpenSim's own parsing of the same fil
 
 from __future__ import annotations
 
-import os
 import shutil
 from importlib import resources
 from pathlib import Path
 
 import pytest
+from opensim_peer import require_opensim
 
 from humanbody.exceptions import DataError, InputError
 from humanbody.io.opensim_setup import (
@@ -28,15 +28,6 @@ DATA = Path(str(resources.files("humanbody").joinpath("data", "opensim_subject01
 SETUP = DATA / "subject01_Setup_InverseDynamics.xml"
 LOADS = DATA / "subject01_walk1_grf.xml"
 GRF = DATA / "subject01_walk1_grf.mot"
-
-
-def require_opensim():
-    """The opensim module; skip without it, but fail on CI (``CI`` set)."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 @pytest.fixture

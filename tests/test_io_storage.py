@@ -14,6 +14,7 @@ from unittest import mock
 
 import numpy as np
 import pytest
+from opensim_peer import require_opensim
 
 from humanbody.exceptions import DataError, InputError
 from humanbody.io import storage as storage_module
@@ -23,15 +24,6 @@ DATA = Path(str(resources.files("humanbody").joinpath("data", "opensim_subject01
 IK = DATA / "subject01_walk1_ik.mot"
 GRF = DATA / "subject01_walk1_grf.mot"
 ID_STO = DATA / "inverse_dynamics.sto"
-
-
-def require_opensim():
-    """The opensim module; skip without it, but fail on CI (``CI`` set)."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 def opensim_storage_columns(opensim, path: Path):

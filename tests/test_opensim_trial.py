@@ -5,12 +5,12 @@ the same session (its InverseDynamicsTool on the same setup), events against the
 from __future__ import annotations
 
 import json
-import os
 import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
+from opensim_peer import require_opensim
 
 from humanbody.cli import main
 from humanbody.exceptions import DataError, HumanbodyError, InputError
@@ -24,15 +24,6 @@ from humanbody.trial_analysis import (
 
 DATA = Path(__file__).resolve().parents[1] / "humanbody" / "data" / "opensim_subject01_walk1"
 SETUP = DATA / "subject01_Setup_InverseDynamics.xml"
-
-
-def require_opensim():
-    """OpenSim is the peer these results are compared with: in CI its absence fails."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,6 @@ arrow, from the loaded foot's centre of pressure along its measured force.
 from __future__ import annotations
 
 import math
-import os
 from pathlib import Path
 
 import browser  # tests/browser.py, on sys.path under pytest
@@ -20,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from matplotlib.colors import rgb_to_hsv
+from opensim_peer import require_opensim
 
 import humanbody
 from humanbody.cli_replay import main as cli_main
@@ -39,15 +39,6 @@ DATA = Path(humanbody.__file__).resolve().parent / "data" / "opensim_subject01_w
 SETUP = DATA / "subject01_Setup_InverseDynamics.xml"
 SIZE = (800, 600)
 SIDES = ("right", "left")
-
-
-def require_opensim():
-    """The opensim module, or skip the test; on CI (``CI`` set) a missing opensim fails."""
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 @pytest.fixture(scope="module")

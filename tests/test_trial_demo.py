@@ -4,10 +4,10 @@ numbers they carry, and nothing half-written when interrupted."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import pytest
+from opensim_peer import require_opensim
 
 from humanbody.cli import main
 from humanbody.exceptions import InputError
@@ -20,14 +20,6 @@ SETUP = (
     / "opensim_subject01_walk1"
     / "subject01_Setup_InverseDynamics.xml"
 )
-
-
-def require_opensim():
-    if os.environ.get("CI"):
-        import opensim
-
-        return opensim
-    return pytest.importorskip("opensim")
 
 
 @pytest.fixture(scope="module")
