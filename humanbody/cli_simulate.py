@@ -6,6 +6,17 @@ parameters and the settings) and ``"metrics"`` (per joint ``<joint>_angle_rmse_d
 ``<joint>_angle_r``, ``<joint>_velocity_rmse_rad_s`` and more; ``upright``, ``steps``,
 ``wall_s``). ``--stride`` fits the whole stride instead (joints named ``right_``/``left_``).
 
+``--opensim-setup SETUP.xml`` fits the same single-support model to an OpenSim trial
+instead (:func:`humanbody.io.opensim_trial.load_opensim_trial`): over the trial's own
+single support of the right leg (left toe-off → left heel strike,
+:func:`humanbody.underactuated.trial_single_support`), from the trial's state at the
+left toe-off, against the trial's angles, velocities and reference moments, with the same
+metric keys; ``"params"`` then also holds ``"trial"`` (its name, the window, the cycle).
+The contact of a trial is the nominal one by default (``--contact nominal``: K, D per
+point, the ground where the right foot carries the trial's measured load at the window's
+start); ``--contact fitted`` tunes it on the trial first
+(:func:`humanbody.trial_analysis.tune_trial_contact`).
+
 Exit codes: 0 success, 1 an error reported in one line (bad value, diverged fit), 2 bad
 usage (argparse).
 """
@@ -26,6 +37,7 @@ from .exceptions import InputError
 __all__ = ["SimulationRun", "add_arguments", "compute_simulation", "main", "run"]
 
 _CONTACTS = ("nominal", "fitted")
+_BSIP_CHOICES = ("dumas2007", "winter1990", "model")
 #: Friction coefficient of the stride's contact (a common value for shoes on a floor).
 STRIDE_FRICTION = 0.8
 
@@ -37,10 +49,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.description = (
         "Fit the underactuated model (stance knee and ankle passive, the other joints step"
         " torques, a trunk PD on the stance hip) to Winter's single support (12-50 % of the"
-        " cycle) by least-squares shooting, and compare it with Winter's angles, angular"
+        " cycle), or with --opensim-setup to a trial's own right single support, by"
+        " least-squares shooting, and compare it with the reference angles, angular"
         " velocities and moments."
     )
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--opensim-setup",
+        metavar="SETUP.xml",
+        default=None,
+        help="an OpenSim InverseDynamicsTool setup: fit the trial's single support of the"
+        " right leg (left toe-off to left heel strike) instead of Winter's",
+    )
+    parser.add_argument(
+        "--bsip",
+        choices=_BSIP_CHOICES,
+        default=None,
+        help="with --opensim-setup: the body's segment inertials (Dumas 2007 or Winter 1990"
+        " scaled to the subject, or the .osim model's own)",
+    )
     parser.add_argument(
         "--no-pd",
         action="store_true",
@@ -59,10 +86,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--contact",
         choices=_CONTACTS,
-        default="fitted",
+        default=None,
         help="nominal: K = 5e4 N/m, D = 100 N·s/m per point, ground where the stance foot"
-        " carries Winter's load at the start; fitted: humanbody.fit.fit_contact's K, D and"
-        " sole offsets",
+        " carries the measured load at the start; fitted: humanbody.fit.fit_contact's K, D"
+        " and sole offsets, tuned on the same walk (default: fitted for Winter's stride,"
+        " nominal for a trial)",
     )
     parser.add_argument("--levels", type=int, default=None, help="step levels per joint")
     parser.add_argument(
@@ -83,30 +111,43 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _contact(args, body, trajectory, gait, config):
+def _contact(args, body, trajectory, trial, config, contact_source):
+    """The contact constants and sole offsets; ``trial`` is the walk (Winter's stride for
+    ``None``, whose tuning reads his tables)."""
     from .contact import ContactParams
     from .underactuated import nominal_contact
 
     # The stride: slipping anchors (μ), since a swing foot that grazes the ground must
     # not be held by it; the ground where the left foot carries its load at 0 %.
     friction = STRIDE_FRICTION if config.is_stride else None
-    if args.contact == "nominal":
+    if contact_source == "nominal":
         side, at = ("left", 0.0) if config.is_stride else (config.stance_side, config.start_pct)
         contact = nominal_contact(
             body,
             trajectory,
             stance_side=side,
             at_pct=at,
-            gait=gait,
+            trial=trial,
             friction_coefficient=friction,
         )
         return contact, None
-    try:
-        from .compare import winter_reference
-        from .fit import fit_contact
-    except ImportError as error:
-        raise InputError(f"--contact fitted needs humanbody.fit: {error}") from error
-    tuned = fit_contact(body, trajectory, winter_reference(gait, trajectory), friction=False)
+    if trial is not None:
+        try:
+            from .trial_analysis import tune_trial_contact
+        except ImportError as error:
+            raise InputError(
+                f"--contact fitted on a trial needs humanbody.trial_analysis: {error}"
+            ) from error
+        tuned = tune_trial_contact(trial, body=body, friction=False).fit
+    else:
+        try:
+            from .compare import winter_reference
+            from .fit import fit_contact
+            from .gait import load_winter
+        except ImportError as error:
+            raise InputError(f"--contact fitted needs humanbody.fit: {error}") from error
+        reference = winter_reference(load_winter(), trajectory)
+        tuned = fit_contact(body, trajectory, reference, friction=False)
     p = tuned.params
     contact = ContactParams(
         p.K_x_N_per_m,
@@ -141,10 +182,7 @@ class SimulationRun:
 def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun:
     """Fit and simulate as ``humanbody simulate`` does, without printing; ``progress`` is
     passed to :func:`humanbody.underactuated.fit_underactuated`."""
-    from .gait import load_winter
     from .model import load_model
-    from .subjects import winter_subject
-    from .trajectory import winter_stride_trajectory
     from .underactuated import (
         UPRIGHT_PELVIS_HEIGHT_M,
         PassiveElastic,
@@ -161,9 +199,29 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         plots = Path(args.plots)
         if plots.exists() and not plots.is_dir():
             raise InputError(f"--plots {str(plots)!r} exists and is not a folder")
-    gait = load_winter()
-    body = load_model(winter_subject())
-    trajectory = winter_stride_trajectory(body, gait)
+    setup = getattr(args, "opensim_setup", None)
+    if setup is not None and args.stride:
+        raise InputError(
+            "--stride fits Winter's whole stride; with --opensim-setup the model is the"
+            " trial's single support of the right leg"
+        )
+    bsip = getattr(args, "bsip", None)
+    if setup is None and bsip is not None:
+        raise InputError("--bsip applies to a trial: give --opensim-setup SETUP.xml with it")
+    window = trial = None
+    if setup is not None:
+        from .io.opensim_trial import load_opensim_trial
+
+        bsip = bsip or "dumas2007"
+        loaded = load_opensim_trial(setup, bsip=bsip)
+    else:
+        from .gait import load_winter
+        from .subjects import winter_subject
+        from .trajectory import winter_stride_trajectory
+
+        # Winter's stride: trial None, the underactuated module loads it.
+        body = load_model(winter_subject())
+        trajectory = winter_stride_trajectory(body, load_winter())
     if args.stride:
         from .underactuated import TrunkPD
 
@@ -187,14 +245,23 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         config = (
             UnderactuatedConfig.pure(**changes) if args.no_pd else UnderactuatedConfig(**changes)
         )
-    contact, offsets = _contact(args, body, trajectory, gait, config)
+    if setup is not None:
+        from .underactuated import trial_single_support
+
+        body = load_model(loaded.subject)
+        # A trial without a right single support stops here (DataError, one line).
+        window = trial_single_support(loaded, config, side="right")
+        trial, config = window.trial, window.config
+        trajectory = trial.trajectory
+    contact_source = args.contact or ("fitted" if trial is None else "nominal")
+    contact, offsets = _contact(args, body, trajectory, trial, config, contact_source)
     result = fit_underactuated(
         body,
         trajectory,
         config,
         contact,
         sole_offsets_m=offsets,
-        gait=gait,
+        trial=trial,
         dt_s=args.dt_s,
         integrator=args.integrator,
         n_starts=args.starts if args.starts is not None else (1 if args.stride else 3),
@@ -209,11 +276,13 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         plots.mkdir(parents=True, exist_ok=True)
         stem = "stride" if args.stride else "single_support"
         stem += "_pure" if args.no_pd else ""
+        if trial is not None:
+            stem = f"{trial.name}_{stem}"
         written.append(
-            str(plot_angles(result, body, trajectory, plots / f"{stem}_fig5.png", gait))
+            str(plot_angles(result, body, trajectory, plots / f"{stem}_fig5.png", trial))
         )
         written.append(
-            str(plot_torques(result, body, trajectory, plots / f"{stem}_fig6.png", gait))
+            str(plot_torques(result, body, trajectory, plots / f"{stem}_fig6.png", trial))
         )
     pd = config.trunk_pd
     params = {
@@ -235,7 +304,7 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
             "damping_Nms_per_rad": pd.damping_Nms_per_rad,
         },
         "contact": {
-            "source": args.contact,
+            "source": contact_source,
             "K_x_N_per_m": contact.K_x_N_per_m,
             "K_y_N_per_m": contact.K_y_N_per_m,
             "D_x_Ns_per_m": contact.D_x_Ns_per_m,
@@ -253,6 +322,18 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         "cost": result.cost,
         **result.params.as_dict(),
     }
+    if window is not None:
+        params["trial"] = {
+            "name": trial.name,
+            "source": trial.source,
+            "bsip": bsip,
+            "window_s": [window.window_s[0], window.window_s[1]],
+            "window": "left toe-off to left heel strike (the right leg's single support)",
+            "cycle_start_s": window.cycle_start_s,
+            "cycle_duration_s": window.cycle_duration_s,
+            "cycle": window.cycle_source,
+            "reference_moments": trial.reference_name or None,
+        }
     metrics = {k: _finite_or_none(v) for k, v in result.metrics.items()}
     metrics["upright_min_height_m"] = UPRIGHT_PELVIS_HEIGHT_M
     metrics["fit_wall_s"] = result.wall_time_s
@@ -281,6 +362,13 @@ def run(args: argparse.Namespace) -> int:
     result, config = computed.result, computed.config
     metrics, written = computed.document["metrics"], computed.document["plots"]
     title = "whole stride" if args.stride else "single support 12-50 %"
+    trial = computed.document["params"].get("trial")
+    if trial is not None:
+        start, end = trial["window_s"]
+        title = (
+            f"trial {trial['name']}, right single support {start:.3f}-{end:.3f} s"
+            f" ({config.start_pct:.1f}-{config.end_pct:.1f} % of the cycle)"
+        )
     print(f"underactuated model, {title}, {'pure step torques' if args.no_pd else 'trunk PD'}")
     print(
         f"  fit: {result.n_starts} starts, {result.n_iterations} iterations,"

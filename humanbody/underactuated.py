@@ -61,6 +61,15 @@ Angles are compared with the model's reference trajectory
 segment angles, the pelvis pitch symmetrised over the half stride), torques with Winter's
 A.5 moments (the right leg; the left leg's are the right's half a stride later). The
 paper's figure 6 compares with Chapman (2008), which is not available here.
+
+**Any trial.** Everything above that is Winter's (the measured reactions of the initial
+guess and of the nominal ground, the stride's stance gates, the moments of the metrics) is
+read from a :class:`~humanbody.trial.Trial` (``trial=``); without one the functions load
+Winter's stride (:func:`humanbody.io.winter.load_winter_trial`), and only then.
+:func:`trial_single_support` places a trial's own single support (the other foot's
+toe-off to its heel strike) in the stance leg's gait cycle, so that the same fit runs from
+the trial's state at the window's start against its angles, velocities and reference
+moments (``humanbody simulate --opensim-setup``).
 """
 
 from __future__ import annotations
@@ -71,8 +80,9 @@ import math
 import multiprocessing
 import os
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
 
@@ -85,9 +95,10 @@ from .batch import compute_batch_dynamics, simulate_batch
 from .contact import ContactParams
 from .exceptions import FitError, InputError, SimulationError
 from .forward import INTEGRATORS, JointDrive, PassiveJoint, SimulationResult, StepTorque, simulate
-from .gait import ROSE_GAMBLE_PHASES, WinterGait, load_winter, shift_half_stride
+from .gait import ROSE_GAMBLE_PHASES, WinterGait
 from .model import GRAVITY_M_S2, BodyModel
 from .trajectory import Trajectory
+from .trial import Trial
 
 __all__ = [
     "ROLES",
@@ -96,6 +107,7 @@ __all__ = [
     "UPRIGHT_PELVIS_HEIGHT_M",
     "PassiveElastic",
     "StepActuated",
+    "TrialWindow",
     "TrunkPD",
     "UnderactuatedConfig",
     "UnderactuatedParams",
@@ -108,6 +120,7 @@ __all__ = [
     "plot_angles",
     "plot_torques",
     "state_at_cycle",
+    "trial_single_support",
 ]
 
 SIDES = ("right", "left")
@@ -548,36 +561,214 @@ def build_contact_body(
     )
 
 
+# --- the trial: reference motion, reactions, moments ---------------------------------------
+
+
+def _winter_trial(body: BodyModel, gait: WinterGait | None = None) -> Trial:
+    """Winter's stride as a trial (:func:`humanbody.io.winter.load_winter_trial`), loaded
+    only when no trial is given. The swing leg's reference moments are Winter's right-leg
+    ones shifted by half a stride with the periodic spline, as issue 4's figures have
+    always been computed (moments are smooth; the loader shifts them linearly, which damps
+    the hip's by up to 6 N·m at a half-sample offset)."""
+    from .gait import shift_half_stride
+    from .io.winter import load_winter_trial
+
+    trial = load_winter_trial(body, gait)
+    moments = dict(trial.reference_moments_Nm or {})
+    for joint in _JOINTS:
+        if f"right_{joint}" in moments:
+            moments[f"left_{joint}"] = shift_half_stride(moments[f"right_{joint}"], detrend=False)
+    return replace(trial, reference_moments_Nm=moments)
+
+
+def _resolve_trial(body: BodyModel, trial: object, gait: object = None) -> Trial:
+    """The trial to compare with: the one given, else Winter's stride (loaded now). A
+    :class:`~humanbody.gait.WinterGait` (as ``gait=`` or in place of the trial) is still
+    taken, with a :class:`DeprecationWarning`, as ``load_winter_trial(body, gait)``."""
+    if isinstance(trial, WinterGait):
+        trial, gait = None, trial if gait is None else gait
+    if gait is not None:
+        if trial is not None:
+            raise InputError("give trial or gait (deprecated), not both")
+        if not isinstance(gait, WinterGait):
+            raise InputError(f"gait must be a WinterGait, got {type(gait).__name__}")
+        warnings.warn(
+            "gait= is deprecated: pass trial=humanbody.io.winter.load_winter_trial(body, gait)",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        return _winter_trial(body, gait)
+    if trial is None:
+        return _winter_trial(body)
+    if not isinstance(trial, Trial):
+        raise InputError(f"trial must be a humanbody Trial or None, got {type(trial).__name__}")
+    return trial
+
+
+def _on_samples(trial: Trial, trajectory: Trajectory) -> bool:
+    """Whether the trial's reactions and moments are sampled at the trajectory's samples."""
+    return trial.n_samples == trajectory.n_samples and bool(
+        np.allclose(trial.time_s, trajectory.time_s, rtol=0.0, atol=1e-9)
+    )
+
+
+def _trial_reactions(trial: Trial, trajectory: Trajectory) -> dict[str, np.ndarray] | None:
+    """The trial's measured ground reaction on each foot at the trajectory's samples [N],
+    (n, 2) (x, y); ``None`` when the trajectory is sampled otherwise."""
+    if not _on_samples(trial, trajectory):
+        return None
+    return {side: np.asarray(trial.reactions[side].force_in_world_N[:, :2]) for side in SIDES}
+
+
+def _trial_moments(trial: Trial, trajectory: Trajectory) -> dict[str, np.ndarray] | None:
+    """The trial's reference moment on each joint of the model at the trajectory's samples
+    [N·m]; ``None`` without reference moments or when the trajectory is sampled otherwise."""
+    moments = trial.reference_moments_Nm
+    if not moments or not _on_samples(trial, trajectory):
+        return None
+    return {name: np.asarray(values) for name, values in moments.items()}
+
+
+def _vertical_loads(trial: Trial) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The trial's cycle % and each foot's measured vertical force there [N]."""
+    pct = np.asarray(trial.trajectory.cycle_pct, dtype=float)
+    loads = {
+        side: np.array(trial.reactions[side].force_in_world_N[:, 1], dtype=float) for side in SIDES
+    }
+    return pct, loads
+
+
+@dataclass(frozen=True, eq=False)
+class TrialWindow:
+    """A trial's single support of one leg, ready for :func:`fit_underactuated`.
+
+    Attributes:
+        trial: The trial, its trajectory's ``cycle_pct`` the stance leg's gait cycle (below).
+        config: The configuration with ``start_pct``/``end_pct`` at the window.
+        window_s: (the other foot's toe-off, its next heel strike) [s].
+        cycle_start_s: The stance leg's heel strike at 0 % [s].
+        cycle_duration_s: Its cycle's duration [s].
+        cycle_source: How the cycle was found (``"heel strikes"``: two heel strikes of the
+            stance leg; ``"opposite heel strike at 50 %"``: one, the cycle twice the heel
+            strike → opposite heel strike interval; ``"trajectory"``: the trajectory's own).
+    """
+
+    trial: Trial
+    config: UnderactuatedConfig
+    window_s: tuple[float, float]
+    cycle_start_s: float
+    cycle_duration_s: float
+    cycle_source: str
+
+
+def trial_single_support(
+    trial: Trial, config: UnderactuatedConfig | None = None, *, side: str = "right"
+) -> TrialWindow:
+    """The single support of ``side`` in a trial (``trial.single_support_window(side)``:
+    the other foot's toe-off to its heel strike) as the interval of a configuration.
+
+    The interval is given in % of the stance leg's gait cycle, which this defines on the
+    trial's samples (linear in time, below 0 before the heel strike and above 100 after
+    the cycle): 0 % at the leg's last heel strike before the window; 100 % at its next
+    heel strike when the trial has it, else (bilateral symmetry) twice the time from the
+    heel strike to the other foot's heel strike that ends the window, which is then at
+    50 %. A trial without a heel strike of the leg before the window keeps its
+    trajectory's own cycle %.
+
+    Args:
+        trial: The trial.
+        config: The configuration to place (its joints and trunk PD are kept, its
+            ``stance_side`` becomes ``side``); default the paper's.
+        side: The stance leg, ``"right"`` or ``"left"``.
+
+    Returns:
+        The window.
+
+    Raises:
+        DataError: The trial has no single support of ``side``.
+        InputError: A bad argument, or a window outside 0–100 % of the trajectory's own
+            cycle.
+    """
+    if not isinstance(trial, Trial):
+        raise InputError(f"trial must be a humanbody Trial, got {type(trial).__name__}")
+    one_of("side", side, SIDES)
+    config = config or UnderactuatedConfig()
+    if not isinstance(config, UnderactuatedConfig) or config.is_stride:
+        raise InputError("config must be a single-support UnderactuatedConfig")
+    start_s, end_s = trial.single_support_window(side)
+    strikes = np.asarray(trial.events[side].heel_strike_s, dtype=float)
+    before, after = strikes[strikes <= start_s], strikes[strikes > end_s]
+    time_s = np.asarray(trial.time_s, dtype=float)
+    if before.size:
+        origin = float(before[-1])
+        if after.size:
+            duration, source = float(after[0]) - origin, "heel strikes"
+        else:
+            duration, source = 2.0 * (end_s - origin), "opposite heel strike at 50 %"
+        pct = 100.0 * (time_s - origin) / duration
+        trial = replace(trial, trajectory=replace(trial.trajectory, cycle_pct=pct))
+    else:
+        pct = np.asarray(trial.trajectory.cycle_pct, dtype=float)
+        if np.any(np.diff(pct) <= 0.0):
+            raise InputError(
+                f"trial {trial.name!r} has no {side} heel strike before its single support"
+                " and its trajectory's cycle % does not increase: no cycle to place it in"
+            )
+        origin = float(np.interp(0.0, pct, time_s))
+        duration = float((time_s[-1] - time_s[0]) * 100.0 / (pct[-1] - pct[0]))
+        source = "trajectory"
+    start_pct = float(np.interp(start_s, time_s, pct))
+    end_pct = float(np.interp(end_s, time_s, pct))
+    if not (0.0 <= start_pct < end_pct <= 100.0):
+        raise InputError(
+            f"trial {trial.name!r}: the {side} single support {start_s:.3f}–{end_s:.3f} s is at"
+            f" {start_pct:.1f}–{end_pct:.1f} % of the cycle ({source}); it must lie in 0–100 %"
+        )
+    own = config.contact_sides == (config.stance_side,)
+    placed = replace(
+        config,
+        stance_side=side,
+        start_pct=start_pct,
+        end_pct=end_pct,
+        contact_sides=None if own else config.contact_sides,
+    )
+    return TrialWindow(trial, placed, (start_s, end_s), origin, duration, source)
+
+
 def nominal_contact(
     body: BodyModel,
     trajectory: Trajectory,
     *,
     stance_side: str = "right",
     at_pct: float = ROSE_GAMBLE_PHASES.opposite_toe_off_pct,
-    gait: WinterGait | None = None,
+    trial: Trial | None = None,
     stiffness_N_per_m: float = NOMINAL_STIFFNESS_N_PER_M,
     damping_Ns_per_m: float = NOMINAL_DAMPING_NS_PER_M,
     sole_offsets_m: np.ndarray | None = None,
     friction_coefficient: float | None = None,
+    gait: WinterGait | None = None,
 ) -> ContactParams:
-    """A contact whose ground carries, at ``at_pct``, the vertical force Winter measured.
+    """A contact whose ground carries, at ``at_pct``, the vertical force the trial measured.
 
     The ground height y_g solves Σᵢ K·max(y_g − yᵢ, 0) = F_y(at_pct) over the stance
-    foot's sole points yᵢ in Winter's state there (F_y: table A.5, the right foot; the left
-    foot's is the right's half a stride later). The foot then "just touches" with the
-    load it has, so the simulation starts without a drop.
+    foot's sole points yᵢ in the trajectory's state there (F_y: the trial's measured
+    vertical force on that foot, interpolated in its cycle %; for Winter's stride table
+    A.5, the left foot's the right's half a stride later). The foot then "just touches"
+    with the load it has, so the simulation starts without a drop.
 
     Args:
         body: The planar model.
-        trajectory: Winter's stride (cycle 0 → 100 %, Winter's frames).
+        trajectory: The reference motion (the trial's, or one in the same cycle %).
         stance_side: The loaded foot.
         at_pct: Where [%].
-        gait: Winter's data; default the packaged copy.
+        trial: The trial whose reaction sets the load; default Winter's stride
+            (:func:`humanbody.io.winter.load_winter_trial`, loaded only then).
         stiffness_N_per_m: K_x = K_y per point [N/m].
         damping_Ns_per_m: D_x = D_y per point [N·s/m].
         sole_offsets_m: Sole offsets (:func:`build_contact_body`).
         friction_coefficient: μ of the slipping anchor (:class:`ContactParams`), or
             ``None`` for the paper's pure anchored spring.
+        gait: Deprecated: Winter's tables, taken as ``load_winter_trial(body, gait)``.
 
     Returns:
         The contact constants (adhesion clamped).
@@ -585,7 +776,7 @@ def nominal_contact(
     one_of("stance_side", stance_side, SIDES)
     k = positive_float("stiffness_N_per_m", stiffness_N_per_m, "N/m")
     d = nonnegative_float("damping_Ns_per_m", damping_Ns_per_m, "N·s/m")
-    gait = gait or load_winter()
+    trial = _resolve_trial(body, trial, gait)
     q, _ = state_at_cycle(body, trajectory, at_pct)
     contact_body = build_contact_body(body, (stance_side,), sole_offsets_m)
     model = contact_body.model
@@ -594,16 +785,12 @@ def nominal_contact(
     heights = np.sort(
         [data.oMf[f].translation[1] for f in contact_body.contact_frame_ids[stance_side]]
     )
-    pct = gait.cycle_pct[gait.stride_slice]
-    vertical = np.array(gait.reactions.grf_in_world_N[gait.stride_slice][:, 1], dtype=float)
-    vertical[-1] = vertical[0]  # 100 % is the next heel contact (not recorded)
-    if stance_side == "left":
-        vertical = shift_half_stride(vertical, method="linear", detrend=False)
-    load = float(np.interp(at_pct, pct, vertical))
+    pct, loads = _vertical_loads(trial)
+    load = float(np.interp(at_pct, pct, loads[stance_side]))
     if load <= 0.0:
         raise InputError(
             f"the {stance_side} foot carries no load at {at_pct:g} % of the cycle (F_y ="
-            f" {load:.3g} N): choose a time in its stance"
+            f" {load:.3g} N in trial {trial.name!r}): choose a time in its stance"
         )
     # Piecewise linear in y_g: add the points from the lowest until the load is reached.
     for n in range(1, len(heights) + 1):
@@ -676,10 +863,10 @@ class _Shooting:
         velocity_weight_s: float,
         trunk_weight: float,
         height_weight_per_m: float,
-        gait: WinterGait | None,
+        trial: Trial,
     ):
         self.body, self.config, self.contact = body, config, contact
-        self.trajectory = trajectory
+        self.trajectory, self.trial = trajectory, trial
         self.dt_s, self.integrator = dt_s, integrator
         self.sim_body = build_contact_body(body, config.contact_sides, sole_offsets_m)
         pct = np.asarray(trajectory.cycle_pct, dtype=float)
@@ -721,22 +908,20 @@ class _Shooting:
         traj_t = time_s - self.t0_s
         self.pitch_table = _Table(traj_t, _pelvis_pitch(trajectory))
         self.rate_table = _Table(traj_t, trajectory.v[:, 2])
-        self.gates = self._stance_gates(traj_t, gait)
+        self.gates = self._stance_gates(traj_t, trial)
         self._layout()
 
-    def _stance_gates(self, traj_t: np.ndarray, gait: WinterGait | None) -> dict[str, _Table]:
-        """For the stride PD on the stance hip: the share of each hip, from Winter's
-        vertical reactions (right foot, left = half a stride later), 0…1."""
+    def _stance_gates(self, traj_t: np.ndarray, trial: Trial) -> dict[str, _Table]:
+        """For the stride PD on the stance hip: the share of each hip, from the trial's
+        measured vertical reactions (Winter's: the right foot, left = half a stride
+        later), 0…1."""
         pd = self.config.trunk_pd
         if pd is None or pd.role != "stance":
             return {}
-        gait = gait or load_winter()
-        vertical = np.array(gait.reactions.grf_in_world_N[gait.stride_slice][:, 1], dtype=float)
-        vertical[-1] = vertical[0]
-        right = np.clip(vertical, 0.0, None)
-        left = np.clip(shift_half_stride(vertical, method="linear", detrend=False), 0.0, None)
+        pct, loads = _vertical_loads(trial)
+        right = np.clip(loads["right"], 0.0, None)
+        left = np.clip(loads["left"], 0.0, None)
         total = np.maximum(right + left, 1e-9)
-        pct = gait.cycle_pct[gait.stride_slice]
         own = np.interp(self.trajectory.cycle_pct, pct, right / total)
         return {
             "right_hip": _Table(traj_t, own),
@@ -1103,20 +1288,21 @@ class _Evaluator:
 
 
 def _initial_params(
-    problem: _Shooting, gait: WinterGait | None, trajectory: Trajectory
+    problem: _Shooting, trial: Trial, trajectory: Trajectory
 ) -> UnderactuatedParams:
-    """Inverse-dynamics torques (Winter's measured ground reaction) averaged per step, less
-    the springs' torques on Winter's motion, and passive constants: fitted to those torques
-    by linear least squares for a passive joint, the spec's start values (or k = 200
-    N·m/rad, d = 0, θ₀ = Winter's mean angle) for a spring beside a step torque. Zero
-    torques when no measured reaction fits the trajectory."""
+    """Inverse-dynamics torques (the trial's measured ground reactions, both feet on their
+    own motion) averaged per step, less the springs' torques on the reference motion, and
+    passive constants: fitted to those torques by linear least squares for a passive
+    joint, the spec's start values (or k = 200 N·m/rad, d = 0, θ₀ = the reference's mean
+    angle) for a spring beside a step torque. Zero torques when no measured reaction fits
+    the trajectory."""
     from .inverse import inverse_dynamics
-    from .io.winter import load_winter_trial
 
     body, config = problem.body, problem.config
     try:
-        reactions = load_winter_trial(body, gait or load_winter()).reactions
-        torques = inverse_dynamics(body, trajectory, measured_grf=reactions).joint_torque_Nm
+        torques = inverse_dynamics(
+            body, trajectory, measured_grf=trial.reactions, left_foot="model", periodic=False
+        ).joint_torque_Nm
     except InputError:
         torques = None
     time_s = np.asarray(trajectory.time_s) - problem.t0_s
@@ -1181,42 +1367,19 @@ def _pearson(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.corrcoef(a, b)[0, 1])
 
 
-def _winter_reactions(gait: WinterGait, trajectory: Trajectory) -> dict[str, np.ndarray] | None:
-    """Winter's A.5 ground reaction on each foot at the trajectory's samples [N], (n, 2);
-    the left foot's is the right's half a stride later, 100 % closes on 0 %."""
-    if trajectory.frame is None:
-        return None
-    rows = np.asarray(trajectory.frame, dtype=int) - int(gait.frame[0])
-    right = np.array(gait.reactions.grf_in_world_N[rows], dtype=float)
-    right[-1] = right[0]
-    return {"right": right, "left": shift_half_stride(right, method="linear", detrend=False)}
-
-
-def _winter_moments(gait: WinterGait, trajectory: Trajectory) -> dict[str, np.ndarray] | None:
-    """Winter's A.5 moment on each joint of the model at the trajectory's samples [N·m];
-    the left leg's is the right's half a stride later."""
-    if trajectory.frame is None:
-        return None
-    rows = np.asarray(trajectory.frame, dtype=int) - int(gait.frame[0])
-    keys = {"ankle": "foot_ankle", "knee": "leg_knee", "hip": "thigh_hip"}
-    out = {}
-    for joint, key in keys.items():
-        right = np.array(gait.reactions.joint_moment_Nm[key][rows], dtype=float)
-        out[f"right_{joint}"] = right
-        out[f"left_{joint}"] = shift_half_stride(right, detrend=False)
-    return out
-
-
 def compute_tracking_metrics(
     body: BodyModel,
     trajectory: Trajectory,
     simulation: SimulationResult,
     config: UnderactuatedConfig,
     contact: ContactParams,
+    trial: Trial | None = None,
+    *,
     gait: WinterGait | None = None,
 ) -> dict[str, float | bool | int]:
-    """Angle, velocity and torque errors of a simulation against Winter's, over the
-    trajectory's samples inside the interval (the keys of :class:`UnderactuatedResult`).
+    """Angle, velocity and torque errors of a simulation against the reference motion and
+    the trial's reference moments, over the trajectory's samples inside the interval (the
+    keys of :class:`UnderactuatedResult`).
 
     Args:
         body: The planar model.
@@ -1225,11 +1388,14 @@ def compute_tracking_metrics(
             ``config.start_pct``).
         config: Its configuration.
         contact: Its contact (the ground height of ``upright``).
-        gait: Winter's data for the moments; default the packaged copy.
+        trial: The trial whose reference moments the torques are compared with (when it
+            is sampled as the trajectory); default Winter's stride.
+        gait: Deprecated: Winter's tables, taken as ``load_winter_trial(body, gait)``.
 
     Returns:
         The metrics.
     """
+    trial = _resolve_trial(body, trial, gait)
     config, dt_s, integrator = _check_common(
         body, trajectory, config, contact, simulation.dt_s, simulation.integrator
     )
@@ -1241,13 +1407,13 @@ def compute_tracking_metrics(
         None,
         dt_s,
         integrator,
-        gait,
+        trial,
         (_DEFAULT_VELOCITY_WEIGHT_S, _DEFAULT_TRUNK_WEIGHT, 0.0),
     )
-    return _metrics(problem, simulation, gait)
+    return _metrics(problem, simulation)
 
 
-def _metrics(problem: _Shooting, simulation: SimulationResult, gait: WinterGait | None):
+def _metrics(problem: _Shooting, simulation: SimulationResult):
     trajectory = problem.trajectory
     sim = simulation
     if sim.time_s.shape[0] != problem.steps + 1:
@@ -1256,7 +1422,7 @@ def _metrics(problem: _Shooting, simulation: SimulationResult, gait: WinterGait 
     v = problem.at_samples(sim.v)
     tau = problem.at_samples(sim.tau)
     metrics: dict[str, float | bool | int] = {}
-    moments = _winter_moments(gait or load_winter(), trajectory)
+    moments = _trial_moments(problem.trial, trajectory)
     mass = problem.body.body_mass_kg
     for k, role in enumerate(problem.roles):
         angle, rate = q[:, problem.iq[k]], v[:, problem.iv[k]]
@@ -1264,7 +1430,7 @@ def _metrics(problem: _Shooting, simulation: SimulationResult, gait: WinterGait 
         metrics[f"{role}_angle_r"] = _pearson(angle, problem.target_q[:, k])
         metrics[f"{role}_velocity_rmse_rad_s"] = _rmse(rate, problem.target_v[:, k])
         metrics[f"{role}_velocity_r"] = _pearson(rate, problem.target_v[:, k])
-        if moments is not None:
+        if moments is not None and problem.joint_names[role] in moments:
             ref = moments[problem.joint_names[role]][problem.samples]
             metrics[f"{role}_torque_rmse_Nm_per_kg"] = _rmse(tau[:, problem.iv[k]], ref) / mass
             metrics[f"{role}_torque_r"] = _pearson(tau[:, problem.iv[k]], ref)
@@ -1305,9 +1471,9 @@ def _check_common(body, trajectory, config, contact, dt_s, integrator):
     return config, dt_s, integrator
 
 
-def _result(problem, params, gait, cost, iterations, evaluations, starts, started, costs):
+def _result(problem, params, cost, iterations, evaluations, starts, started, costs):
     simulation = problem.simulate(params)
-    metrics = _metrics(problem, simulation, gait)
+    metrics = _metrics(problem, simulation)
     sim_pct = problem.config.start_pct + simulation.time_s * problem.pct_per_s
     torques = {role: simulation.tau[:, problem.iv[k]] for k, role in enumerate(problem.roles)}
     return UnderactuatedResult(
@@ -1329,20 +1495,19 @@ def _result(problem, params, gait, cost, iterations, evaluations, starts, starte
 
 
 def _make_problem(
-    body, trajectory, config, contact, sole_offsets_m, dt_s, integrator, gait, weights
+    body, trajectory, config, contact, sole_offsets_m, dt_s, integrator, trial, weights
 ):
     offsets = _sole_offsets(sole_offsets_m)
     problem = _Shooting(
-        body, trajectory, config, contact, offsets, dt_s, integrator, *weights, gait
+        body, trajectory, config, contact, offsets, dt_s, integrator, *weights, trial
     )
     problem.sole_offsets = offsets
     return problem
 
 
-def _defaults(body, trajectory, config, contact, gait, sole_offsets_m, dt_s, integrator):
-    """The defaults shared by the fit and the evaluation (Winter's data, the paper's
-    configuration, the nominal contact), checked."""
-    gait = gait or load_winter()
+def _defaults(body, trajectory, config, contact, trial, sole_offsets_m, dt_s, integrator):
+    """The defaults shared by the fit and the evaluation (Winter's stride, the paper's
+    configuration, the nominal contact), checked; ``trial`` as resolved."""
     config = config or UnderactuatedConfig()
     if contact is None:
         contact = nominal_contact(
@@ -1350,11 +1515,11 @@ def _defaults(body, trajectory, config, contact, gait, sole_offsets_m, dt_s, int
             trajectory,
             stance_side=config.stance_side,
             at_pct=config.start_pct,
-            gait=gait,
+            trial=trial,
             sole_offsets_m=sole_offsets_m,
         )
     config, dt_s, integrator = _check_common(body, trajectory, config, contact, dt_s, integrator)
-    return gait, config, contact, dt_s, integrator
+    return config, contact, dt_s, integrator
 
 
 def evaluate_underactuated(
@@ -1365,29 +1530,35 @@ def evaluate_underactuated(
     contact: ContactParams | None = None,
     *,
     sole_offsets_m: np.ndarray | None = None,
-    gait: WinterGait | None = None,
+    trial: Trial | None = None,
     dt_s: float = 5e-4,
     integrator: str = "semi-implicit-euler",
+    gait: WinterGait | None = None,
 ) -> UnderactuatedResult:
     """Simulate given parameters (no fit) and compute the metrics.
 
     Args:
         body: The planar model.
-        trajectory: Winter's stride (:func:`humanbody.trajectory.winter_stride_trajectory`).
+        trajectory: The reference motion: Winter's stride
+            (:func:`humanbody.trajectory.winter_stride_trajectory`) or a trial's
+            (:func:`trial_single_support`).
         params: The parameters (e.g. ``fit_underactuated(...).params``).
         config: The configuration; default the paper's.
         contact: The contact; default :func:`nominal_contact`.
         sole_offsets_m: Sole point offsets [m] (:func:`build_contact_body`).
-        gait: Winter's data; default the packaged copy.
+        trial: The trial of ``trajectory`` (its reactions and reference moments); default
+            Winter's stride, loaded only then.
         dt_s: Step [s].
         integrator: One of :data:`humanbody.forward.INTEGRATORS`.
+        gait: Deprecated: Winter's tables, taken as ``load_winter_trial(body, gait)``.
 
     Returns:
         The simulation with its metrics (``n_iterations = 0``).
     """
     started = time.perf_counter()
-    gait, config, contact, dt_s, integrator = _defaults(
-        body, trajectory, config, contact, gait, sole_offsets_m, dt_s, integrator
+    trial = _resolve_trial(body, trial, gait)
+    config, contact, dt_s, integrator = _defaults(
+        body, trajectory, config, contact, trial, sole_offsets_m, dt_s, integrator
     )
     problem = _make_problem(
         body,
@@ -1397,13 +1568,13 @@ def evaluate_underactuated(
         sole_offsets_m,
         dt_s,
         integrator,
-        gait,
+        trial,
         (_DEFAULT_VELOCITY_WEIGHT_S, _DEFAULT_TRUNK_WEIGHT, 0.0),
     )
     problem.check_params(params)
     x = problem.vector_from(params) / problem.scale
     cost = 0.5 * float(np.sum(problem.residual(x) ** 2))
-    return _result(problem, params, gait, cost, 0, 1, 0, started, ())
+    return _result(problem, params, cost, 0, 1, 0, started, ())
 
 
 def fit_underactuated(
@@ -1413,7 +1584,7 @@ def fit_underactuated(
     contact: ContactParams | None = None,
     *,
     sole_offsets_m: np.ndarray | None = None,
-    gait: WinterGait | None = None,
+    trial: Trial | None = None,
     dt_s: float = 5e-4,
     integrator: str = "semi-implicit-euler",
     n_starts: int = 3,
@@ -1427,16 +1598,21 @@ def fit_underactuated(
     staged: bool | None = None,
     stage_iterations: int = 6,
     progress: Callable[[int, int], None] | None = None,
+    gait: WinterGait | None = None,
 ) -> UnderactuatedResult:
     """Fit the step-torque levels and passive k, d, θ₀ by least-squares shooting.
 
     Args:
         body: The planar model.
-        trajectory: Winter's stride (:func:`humanbody.trajectory.winter_stride_trajectory`).
+        trajectory: The reference motion: Winter's stride
+            (:func:`humanbody.trajectory.winter_stride_trajectory`) or a trial's
+            (:func:`trial_single_support`).
         config: The configuration; default the paper's (with the trunk PD).
         contact: The contact; default :func:`nominal_contact`.
         sole_offsets_m: Sole point offsets [m] (:func:`build_contact_body`).
-        gait: Winter's data; default the packaged copy.
+        trial: The trial of ``trajectory``: its measured reactions give the initial guess
+            (inverse dynamics) and the stride's stance gates, its reference moments the
+            torque metrics; default Winter's stride, loaded only then.
         dt_s: Step [s].
         integrator: One of :data:`humanbody.forward.INTEGRATORS`.
         progress: Called as ``progress(done, total)`` after every residual evaluation of
@@ -1461,6 +1637,7 @@ def fit_underactuated(
         staged: Fit over a growing horizon first (see ``_fit_by_stages``); default for a
             stride config.
         stage_iterations: Residual evaluations per stage.
+        gait: Deprecated: Winter's tables, taken as ``load_winter_trial(body, gait)``.
 
     Returns:
         The best start's parameters, simulation and metrics.
@@ -1469,8 +1646,9 @@ def fit_underactuated(
         InputError: A bad argument. FitError: every start diverged.
     """
     started = time.perf_counter()
-    gait, config, contact, dt_s, integrator = _defaults(
-        body, trajectory, config, contact, gait, sole_offsets_m, dt_s, integrator
+    trial = _resolve_trial(body, trial, gait)
+    config, contact, dt_s, integrator = _defaults(
+        body, trajectory, config, contact, trial, sole_offsets_m, dt_s, integrator
     )
     for name, value in (
         ("n_starts", n_starts),
@@ -1489,13 +1667,13 @@ def fit_underactuated(
         nonnegative_float("height_weight_per_m", height_weight_per_m, "rad/m"),
     )
     problem = _make_problem(
-        body, trajectory, config, contact, sole_offsets_m, dt_s, integrator, gait, weights
+        body, trajectory, config, contact, sole_offsets_m, dt_s, integrator, trial, weights
     )
     if initial is not None:
         problem.check_params(initial)
         guess = initial
     else:
-        guess = _initial_params(problem, gait, trajectory)
+        guess = _initial_params(problem, trial, trajectory)
     lower, upper = problem.lower / problem.scale, problem.upper / problem.scale
     x_guess = np.clip(problem.vector_from(guess) / problem.scale, lower, upper)
     starts = [x_guess, *_perturbed_starts(problem, x_guess, int(n_starts) - 1, seed)]
@@ -1529,7 +1707,6 @@ def fit_underactuated(
     return _result(
         problem,
         params,
-        gait,
         best_cost,
         iterations,
         evaluator.n_evaluations,
@@ -1643,6 +1820,18 @@ def _save(figure, path: str | Path) -> Path:
     return target
 
 
+def _reference_label(trial: Trial) -> str:
+    return "Winter" if trial.name == "winter1990" else trial.name
+
+
+def _reference_title(trial: Trial, moments: bool = False) -> str:
+    if trial.name == "winter1990":
+        return "Winter's (1990) moments" if moments else "Winter 1990"
+    if moments:
+        return trial.reference_name or f"{trial.name}'s reference moments"
+    return trial.name
+
+
 def _reference_curves(result: UnderactuatedResult, trajectory: Trajectory, margin=3.0):
     """Winter's samples to draw: the interval and ``margin`` [%] either side."""
     pct = np.asarray(trajectory.cycle_pct, dtype=float)
@@ -1656,23 +1845,26 @@ def plot_angles(
     body: BodyModel,
     trajectory: Trajectory,
     path: str | Path,
-    gait: WinterGait | None = None,
+    trial: Trial | None = None,
 ) -> Path:
-    """The paper's figure 5: joint angles and angular velocities, Winter dashed, the
-    simulation solid; the last column: the trunk pitch and its rate, the pelvis height
-    and the ground reaction (Winter's measured one dashed). Anatomical signs: hip flexion
-    = +q_hip, knee flexion = −q_knee, ankle dorsiflexion = +q_ankle.
+    """The paper's figure 5: joint angles and angular velocities, the reference (Winter's
+    or the trial's) dashed, the simulation solid; the last column: the trunk pitch and its
+    rate, the pelvis height and the ground reaction (the measured one dashed). Anatomical
+    signs: hip flexion = +q_hip, knee flexion = −q_knee, ankle dorsiflexion = +q_ankle.
 
     Args:
         result: A fit or evaluation.
         body: The planar model.
         trajectory: The reference motion.
         path: The PNG to write.
-        gait: Winter's data (for the ground reaction); default the packaged copy.
+        trial: The trial (for the measured ground reaction); default Winter's stride. A
+            :class:`~humanbody.gait.WinterGait` is still taken (deprecated).
 
     Returns:
         The path written.
     """
+    trial = _resolve_trial(body, trial)
+    label = _reference_label(trial)
     config = result.config
     roles = config.roles
     legs = (roles[:3], roles[3:])
@@ -1701,7 +1893,7 @@ def plot_angles(
                     "--",
                     color="k",
                     lw=1.2,
-                    label="Winter",
+                    label=label,
                 )
                 axis.plot(
                     pct_sim, sign * scale * sim_values, color=colour, lw=1.8, label="simulation"
@@ -1713,7 +1905,7 @@ def plot_angles(
     ref_pitch = np.degrees(_pelvis_pitch(trajectory))
     sim_pitch = np.degrees(np.arctan2(sim.q[:, 3], sim.q[:, 2]))
     axis = axes[0, 3]
-    axis.plot(pct[keep], ref_pitch[keep], "--", color="k", lw=1.2, label="Winter")
+    axis.plot(pct[keep], ref_pitch[keep], "--", color="k", lw=1.2, label=label)
     axis.plot(pct_sim, sim_pitch, color="tab:green", lw=1.8, label="simulation")
     axis.set_title("trunk (pelvis) pitch", fontsize=9)
     axis.set_ylabel("backward + [°]", fontsize=8)
@@ -1734,7 +1926,7 @@ def plot_angles(
     axis.grid(alpha=0.3)
     axis = axes[3, 3]
     weight = body.body_mass_kg * GRAVITY_M_S2
-    measured = _winter_reactions(gait or load_winter(), trajectory)
+    measured = _trial_reactions(trial, trajectory)
     for side in sim.contact_sides:
         colour = "tab:red" if side == "right" else "tab:blue"
         force = sim.foot_force_N(side)
@@ -1750,7 +1942,7 @@ def plot_angles(
             alpha=0.6,
             label=f"{side} horizontal",
         )
-    axis.set_title("ground reaction (Winter A.5 dashed)", fontsize=9)
+    axis.set_title(f"ground reaction ({label} measured dashed)", fontsize=9)
     axis.set_ylabel("[BW]", fontsize=8)
     axis.legend(fontsize=7)
     axis.grid(alpha=0.3)
@@ -1759,8 +1951,8 @@ def plot_angles(
     axes[0, 0].legend(fontsize=7)
     pd = "with trunk PD" if config.trunk_pd is not None else "pure step torques"
     figure.suptitle(
-        f"Underactuated model ({pd}), {config.start_pct:g}–{config.end_pct:g} % of the cycle:"
-        " simulation (solid) and Winter 1990 (dashed)"
+        f"Underactuated model ({pd}), {config.start_pct:.3g}–{config.end_pct:.3g} % of the"
+        f" cycle: simulation (solid) and {_reference_title(trial)} (dashed)"
     )
     return _save(figure, path)
 
@@ -1770,24 +1962,26 @@ def plot_torques(
     body: BodyModel,
     trajectory: Trajectory,
     path: str | Path,
-    gait: WinterGait | None = None,
+    trial: Trial | None = None,
 ) -> Path:
-    """The paper's figure 6: the simulated joint torques (solid) against Winter's A.5
-    moments (dashed; the left leg's by half a stride shift). The paper compares with
-    Chapman (2008), which is not available here.
+    """The paper's figure 6: the simulated joint torques (solid) against the trial's
+    reference moments (dashed; Winter's A.5, the left leg's by half a stride shift). The
+    paper compares with Chapman (2008), which is not available here.
 
     Args:
         result: A fit or evaluation.
         body: The planar model.
-        trajectory: Winter's stride (with frames).
+        trajectory: The reference motion (the trial's samples).
         path: The PNG to write.
-        gait: Winter's data; default the packaged copy.
+        trial: The trial; default Winter's stride. A
+            :class:`~humanbody.gait.WinterGait` is still taken (deprecated).
 
     Returns:
         The path written.
     """
     config = result.config
-    moments = _winter_moments(gait or load_winter(), trajectory)
+    trial = _resolve_trial(body, trial)
+    moments = _trial_moments(trial, trajectory)
     pct, keep = _reference_curves(result, trajectory, margin=0.0)
     mass = body.body_mass_kg
     figure, axes = _figure(2, 3, (12.0, 6.5))
@@ -1804,9 +1998,14 @@ def plot_torques(
             and (role.endswith("hip"))
         ):
             kind += " + trunk PD"
-        if moments is not None:
+        if moments is not None and name in moments:
             axis.plot(
-                pct[keep], moments[name][keep] / mass, "--", color="k", lw=1.2, label="Winter A.5"
+                pct[keep],
+                moments[name][keep] / mass,
+                "--",
+                color="k",
+                lw=1.2,
+                label=_reference_title(trial, moments=True),
             )
         axis.plot(
             result.cycle_pct,
@@ -1823,7 +2022,7 @@ def plot_torques(
     for axis in axes[-1]:
         axis.set_xlabel("gait cycle [%]", fontsize=8)
     figure.suptitle(
-        "Joint torques of the underactuated model and Winter's (1990) moments"
+        f"Joint torques of the underactuated model and {_reference_title(trial, moments=True)}"
         " (the paper's figure 6 uses Chapman 2008, not available)"
     )
     return _save(figure, path)

@@ -15,6 +15,7 @@ from humanbody.contact import ContactParams
 from humanbody.exceptions import FitError, InputError
 from humanbody.forward import PassiveJoint
 from humanbody.gait import ROSE_GAMBLE_PHASES, load_winter
+from humanbody.io.winter import load_winter_trial
 from humanbody.model import load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import winter_stride_trajectory
@@ -63,10 +64,15 @@ def stride(body, gait):
 
 
 @pytest.fixture(scope="module")
-def short_fit(body, stride, gait):
+def trial(body, gait):
+    return load_winter_trial(body, gait)
+
+
+@pytest.fixture(scope="module")
+def short_fit(body, stride):
     # 3 residual evaluations from the inverse-dynamics start: measured at about 2 s on
-    # 2 cores, angle errors 0.2–1° (the issue's targets are 2.5–6°).
-    return fit_underactuated(body, stride, gait=gait, n_starts=1, max_iterations=3)
+    # 2 cores, angle errors 0.2–1° (the issue's targets are 2.5–6°). No trial: Winter's.
+    return fit_underactuated(body, stride, n_starts=1, max_iterations=3)
 
 
 # --- configuration -------------------------------------------------------------------------
@@ -124,21 +130,21 @@ def test_bad_config_raises_input_error_naming_the_field(make, field):
         make()
 
 
-def test_params_that_do_not_fit_the_config_are_refused(body, stride, gait):
+def test_params_that_do_not_fit_the_config_are_refused(body, stride, trial):
     params = UnderactuatedParams({"stance_hip": (0.0,)}, {"stance_hip": (0.0,)}, {})
     with pytest.raises(InputError, match="params do not fit the config"):
-        evaluate_underactuated(body, stride, params, gait=gait)
+        evaluate_underactuated(body, stride, params, trial=trial)
 
 
-def test_bad_fit_arguments_raise_input_error(body, stride, gait):
+def test_bad_fit_arguments_raise_input_error(body, stride, trial):
     with pytest.raises(InputError, match="n_starts"):
-        fit_underactuated(body, stride, gait=gait, n_starts=0)
+        fit_underactuated(body, stride, trial=trial, n_starts=0)
     with pytest.raises(InputError, match="dt_s"):
-        fit_underactuated(body, stride, gait=gait, dt_s=-1e-3)
+        fit_underactuated(body, stride, trial=trial, dt_s=-1e-3)
     with pytest.raises(InputError, match="integrator"):
-        fit_underactuated(body, stride, gait=gait, integrator="euler")
+        fit_underactuated(body, stride, trial=trial, integrator="euler")
     with pytest.raises(InputError, match="contact"):
-        fit_underactuated(body, stride, contact={"K": 5e4}, gait=gait)
+        fit_underactuated(body, stride, contact={"K": 5e4}, trial=trial)
 
 
 # --- state and contact -----------------------------------------------------------------------
@@ -156,8 +162,9 @@ def test_state_at_a_sample_is_the_sample(body, stride):
         state_at_cycle(body, stride, 120.0)
 
 
-def test_nominal_contact_carries_winters_load_at_the_start(body, stride, gait):
-    contact = nominal_contact(body, stride, gait=gait)
+def test_nominal_contact_carries_winters_load_at_the_start(body, stride, gait, trial):
+    contact = nominal_contact(body, stride, trial=trial)
+    assert nominal_contact(body, stride) == contact  # no trial: Winter's, the same
     q, _ = state_at_cycle(body, stride, 12.0)
     model = body.model
     data = model.createData()
@@ -169,7 +176,7 @@ def test_nominal_contact_carries_winters_load_at_the_start(body, stride, gait):
     # The ground height solves this equation (piecewise linear, exact up to rounding).
     assert load == pytest.approx(measured, rel=1e-9)
     with pytest.raises(InputError, match="carries no load"):
-        nominal_contact(body, stride, at_pct=80.0, gait=gait)
+        nominal_contact(body, stride, at_pct=80.0, trial=trial)
 
 
 def test_contact_body_keeps_one_foot_and_moves_its_points(body):
@@ -210,15 +217,15 @@ def test_a_short_fit_meets_the_issues_targets(short_fit):
     assert short_fit.simulation.steps == m["steps"]
 
 
-def test_the_fit_improves_on_its_inverse_dynamics_start(body, stride, gait, short_fit):
-    start = fit_underactuated(body, stride, gait=gait, n_starts=1, max_iterations=1)
+def test_the_fit_improves_on_its_inverse_dynamics_start(body, stride, trial, short_fit):
+    start = fit_underactuated(body, stride, trial=trial, n_starts=1, max_iterations=1)
     # One evaluation is the start itself; three give at least a 4-fold smaller cost
     # (measured: 20-fold).
     assert short_fit.cost < 0.25 * start.cost
 
 
-def test_evaluating_the_fitted_parameters_reproduces_the_fit(body, stride, gait, short_fit):
-    again = evaluate_underactuated(body, stride, short_fit.params, gait=gait)
+def test_evaluating_the_fitted_parameters_reproduces_the_fit(body, stride, trial, short_fit):
+    again = evaluate_underactuated(body, stride, short_fit.params, trial=trial)
     # The same deterministic rollout: identical states and metrics.
     np.testing.assert_array_equal(again.simulation.q, short_fit.simulation.q)
     assert again.cost == pytest.approx(short_fit.cost, rel=1e-12)
@@ -246,8 +253,27 @@ def test_metrics_are_rmse_and_r_on_winters_samples(body, stride, gait, short_fit
         assert short_fit.metrics[f"{role}_velocity_rmse_rad_s"] == pytest.approx(
             rate_rmse, abs=1e-9
         )
-    public = compute_tracking_metrics(body, stride, sim, short_fit.config, short_fit.contact, gait)
+    public = compute_tracking_metrics(body, stride, sim, short_fit.config, short_fit.contact)
     assert public == dict(short_fit.metrics)
+
+
+def test_winter_is_the_default_trial_and_gait_is_deprecated(body, stride, gait, trial, short_fit):
+    # A WinterGait still works (the same stride), with a DeprecationWarning.
+    with pytest.warns(DeprecationWarning, match="trial="):
+        old = evaluate_underactuated(body, stride, short_fit.params, gait=gait)
+    assert dict(old.metrics) | {"wall_s": 0} == dict(short_fit.metrics) | {"wall_s": 0}
+    # The loader's trial: the same angles; the swing leg's torques differ by the half-stride
+    # shift of Winter's moments (linear in the loader, the spline of issue 4 by default).
+    given = evaluate_underactuated(body, stride, short_fit.params, trial=trial)
+    for key in ("stance_knee_angle_rmse_deg", "stance_hip_torque_rmse_Nm_per_kg"):
+        assert given.metrics[key] == short_fit.metrics[key]
+    assert given.metrics["swing_hip_torque_rmse_Nm_per_kg"] == pytest.approx(
+        short_fit.metrics["swing_hip_torque_rmse_Nm_per_kg"], abs=0.05
+    )
+    with pytest.raises(InputError, match="not both"):
+        fit_underactuated(body, stride, trial=trial, gait=gait)
+    with pytest.raises(InputError, match="trial must be"):
+        fit_underactuated(body, stride, trial="winter")
 
 
 def test_torques_follow_the_documented_laws(body, stride, short_fit):
@@ -288,7 +314,7 @@ def test_dampings_stay_within_their_bounds(short_fit, body):
     assert short_fit.params.passive["stance_ankle"].damping_Nms_per_rad <= i_foot / 5e-4 + 1e-12
 
 
-def test_the_stride_machinery_fits_the_first_quarter_by_stages(body, stride, gait):
+def test_the_stride_machinery_fits_the_first_quarter_by_stages(body, stride, trial):
     # Both feet in contact, every joint stepped, the trunk PD shared by the stance hips,
     # fitted over a growing horizon: 0–25 % with 4 levels, 2 evaluations per stage.
     base = UnderactuatedConfig.stride(n_levels=4)
@@ -297,20 +323,20 @@ def test_the_stride_machinery_fits_the_first_quarter_by_stages(body, stride, gai
     )
     assert config.contact_sides == ("right", "left")
     contact = nominal_contact(
-        body, stride, stance_side="left", at_pct=0.0, gait=gait, friction_coefficient=0.8
+        body, stride, stance_side="left", at_pct=0.0, trial=trial, friction_coefficient=0.8
     )
     fitted = fit_underactuated(
         body,
         stride,
         config,
         contact,
-        gait=gait,
+        trial=trial,
         n_starts=1,
         max_iterations=2,
         stage_iterations=2,
     )
     start = fit_underactuated(
-        body, stride, config, contact, gait=gait, n_starts=1, max_iterations=1, staged=False
+        body, stride, config, contact, trial=trial, n_starts=1, max_iterations=1, staged=False
     )
     # Measured: 0.4–2.2° after the stages, 2–4.6° at the start; the stride target is 6°.
     for role in STRIDE_ROLES:
@@ -321,30 +347,30 @@ def test_the_stride_machinery_fits_the_first_quarter_by_stages(body, stride, gai
     assert set(fitted.params.passive) == {"right_knee", "right_ankle", "left_knee", "left_ankle"}
 
 
-def test_a_step_too_large_for_the_contact_fails_cleanly(body, stride, gait):
+def test_a_step_too_large_for_the_contact_fails_cleanly(body, stride, trial):
     # 5 ms is beyond the explicit limit of the foot's contact mode (docs/forward.md:
     # about 1.5 ms): every rollout diverges and the fit says so.
     with pytest.raises(FitError, match="diverged"):
-        fit_underactuated(body, stride, gait=gait, dt_s=5e-3, n_starts=1, max_iterations=2)
+        fit_underactuated(body, stride, trial=trial, dt_s=5e-3, n_starts=1, max_iterations=2)
 
 
-def test_params_pickle_and_plots_are_written(short_fit, body, stride, gait, tmp_path):
+def test_params_pickle_and_plots_are_written(short_fit, body, stride, trial, tmp_path):
     import pickle
 
     params = pickle.loads(pickle.dumps(short_fit.params))
     assert params.levels_Nm == short_fit.params.levels_Nm
     assert isinstance(params.passive["stance_ankle"], PassiveJoint)
-    a = plot_angles(short_fit, body, stride, tmp_path / "fig5.png", gait)
-    b = plot_torques(short_fit, body, stride, tmp_path / "fig6.png", gait)
+    a = plot_angles(short_fit, body, stride, tmp_path / "fig5.png", trial)
+    b = plot_torques(short_fit, body, stride, tmp_path / "fig6.png")
     for path in (a, b):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(InputError, match="folder"):
-        plot_angles(short_fit, body, stride, tmp_path / "missing" / "fig5.png", gait)
+        plot_angles(short_fit, body, stride, tmp_path / "missing" / "fig5.png", trial)
 
 
-def test_a_given_contact_is_used_as_is(body, stride, gait, short_fit):
+def test_a_given_contact_is_used_as_is(body, stride, trial, short_fit):
     contact = ContactParams(5e4, 5e4, 100.0, 100.0, short_fit.contact.ground_height_m + 1e-3)
-    run = evaluate_underactuated(body, stride, short_fit.params, contact=contact, gait=gait)
+    run = evaluate_underactuated(body, stride, short_fit.params, contact=contact, trial=trial)
     assert run.contact is contact
     # The pelvis height is measured from that ground.
     expected = run.simulation.q[:, 1].min() - contact.ground_height_m
@@ -401,23 +427,23 @@ def test_simulate_errors_are_one_line(argv, code, message, capsys):
 # --- the batched Jacobian ------------------------------------------------------------------
 
 
-def _problem(body, stride, gait, integrator="semi-implicit-euler"):
+def _problem(body, stride, trial, integrator="semi-implicit-euler"):
     from humanbody import underactuated
 
-    _, config, contact, dt_s, integrator = underactuated._defaults(
-        body, stride, None, None, gait, None, 5e-4, integrator
+    config, contact, dt_s, integrator = underactuated._defaults(
+        body, stride, None, None, trial, None, 5e-4, integrator
     )
     return underactuated._make_problem(
-        body, stride, config, contact, None, dt_s, integrator, gait, (0.05, 2.0, 0.0)
+        body, stride, config, contact, None, dt_s, integrator, trial, (0.05, 2.0, 0.0)
     )
 
 
-def test_batched_jacobian_equals_the_process_pool_one(body, stride, gait):
+def test_batched_jacobian_equals_the_process_pool_one(body, stride, trial):
     from humanbody import underactuated
 
-    problem = _problem(body, stride, gait)
+    problem = _problem(body, stride, trial)
     assert problem.batch_supported()
-    x = problem.vector_from(underactuated._initial_params(problem, gait, stride)) / problem.scale
+    x = problem.vector_from(underactuated._initial_params(problem, trial, stride)) / problem.scale
     free, upper = np.arange(x.size), problem.upper / problem.scale
     steps = 200  # 0.1 s: a few samples of Winter's, the stance foot loaded throughout
     evaluator = underactuated._Evaluator(problem, 2)
@@ -436,10 +462,10 @@ def test_batched_jacobian_equals_the_process_pool_one(body, stride, gait):
     np.testing.assert_allclose(batched, pooled, rtol=0.0, atol=1e-9 * np.abs(pooled).max())
 
 
-def test_rk4_fit_falls_back_on_the_process_pool(body, stride, gait):
+def test_rk4_fit_falls_back_on_the_process_pool(body, stride, trial):
     from humanbody import underactuated
 
-    problem = _problem(body, stride, gait, "rk4")
+    problem = _problem(body, stride, trial, "rk4")
     assert not problem.batch_supported()
     evaluator = underactuated._Evaluator(problem, 2)
     try:
