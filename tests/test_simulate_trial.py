@@ -120,21 +120,21 @@ def test_the_trial_fit_follows_the_trials_angles(trial_run, subject01):
             "torque_r",
         ):
             assert isinstance(metrics[f"{role}_{stat}"], float), (role, stat)
-    # Measured with this budget (1 start, 10 evaluations, nominal contact): angle RMSE
-    # 0.3–1.6° per joint (docs/forward.md). The bounds are about twice that: the angles
-    # follow the trial's to within the issue-4 targets for Winter (2.5–6°) with margin,
-    # and a regression (a wrong window, a wrong initial state) gives tens of degrees.
+    # Measured with this budget (1 start, 4 evaluations, nominal contact): angle RMSE
+    # 0.13-0.57° per joint, trunk 0.24° (docs/forward.md: 0.11-0.53° converged). The
+    # bounds are about three times that, far inside Winter's issue-4 targets (2.5-6°);
+    # a wrong window or initial state gives errors of degrees to tens of degrees.
     bounds = {
-        "stance_hip": 3.0,
-        "stance_knee": 3.0,
-        "stance_ankle": 3.0,
-        "swing_hip": 3.0,
-        "swing_knee": 3.0,
-        "swing_ankle": 4.0,
+        "stance_hip": 1.5,
+        "stance_knee": 1.5,
+        "stance_ankle": 1.5,
+        "swing_hip": 0.6,
+        "swing_knee": 0.6,
+        "swing_ankle": 1.2,
     }
     for role, bound in bounds.items():
         assert metrics[f"{role}_angle_rmse_deg"] <= bound, (role, metrics)
-    assert metrics["trunk_angle_rmse_deg"] <= 1.5
+    assert metrics["trunk_angle_rmse_deg"] <= 0.75
     assert metrics["upright"] is True
     assert len(report["plots"]) == 2
     for path in report["plots"]:
