@@ -24,9 +24,10 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from .exceptions import InputError
-from .fit import sole_offset_params
 from .io.tables import INVERSE_CSV_COLUMNS, write_inverse_csv
-from .urdf import CONTACT_POINT_NAMES
+
+# Building the parser imports nothing heavy (``humanbody --help`` stays fast): the numerical
+# modules are imported inside the functions that run a command.
 
 __all__ = [
     "CSV_COLUMNS",
@@ -41,6 +42,9 @@ __all__ = [
 CSV_COLUMNS = INVERSE_CSV_COLUMNS
 _SIGNIFICANT = 6
 _PARAM_KEYS = ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")
+# humanbody.fit.DEFAULT_MOMENT_WEIGHT, repeated for the help so that building the parser
+# does not import the fit (tests/test_cli_first_use.py checks that the two agree).
+_DEFAULT_MOMENT_WEIGHT = 0.0
 
 
 def _round(value: object) -> object:
@@ -116,7 +120,7 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="W",
         help="weight in [0, 1] of the joint moments against the ground reactions in the"
-        " tuning (default: humanbody.fit.DEFAULT_MOMENT_WEIGHT)",
+        f" tuning (default {_DEFAULT_MOMENT_WEIGHT:g}: the ground reactions alone)",
     )
     parser.add_argument(
         "--no-friction",
@@ -255,6 +259,7 @@ def _read_params(path: str):
     import numpy as np
 
     from .contact import DEFAULT_REFERENCE_DEPTH_M, ContactParams
+    from .urdf import CONTACT_POINT_NAMES
 
     try:
         document = json.loads(Path(path).read_text(encoding="utf-8"))
@@ -285,6 +290,8 @@ def _read_params(path: str):
 
 def _params_of(contact, offsets) -> dict:
     """The ``"params"`` object: the constants and the sole offsets, units in the names."""
+    from .fit import sole_offset_params
+
     out: dict = {k: getattr(contact, k) for k in _PARAM_KEYS}
     out["ground_height_m"] = contact.ground_height_m
     out["friction_coefficient"] = contact.friction_coefficient
@@ -343,7 +350,26 @@ def _plot_dir(path: str | None) -> Path | None:
     return folder
 
 
-def _write_csv(path: str, result, overwrite: bool = True) -> None:
+def _check_outputs(args: argparse.Namespace, options: Sequence[str]) -> None:
+    """Refuse, before any work, an output file that exists (without ``--force``), is a
+    folder, or whose folder does not exist: the message names the option."""
+    for option in options:
+        path = getattr(args, option.lstrip("-").replace("-", "_"))
+        if path is None:
+            continue
+        target = Path(path)
+        if target.is_dir():
+            raise InputError(f"{option} {path!r} is a folder; give a file name")
+        if target.exists() and not args.force:
+            raise InputError(f"{option} {path!r} exists; pass --force to replace it")
+        if not target.parent.is_dir():
+            raise InputError(
+                f"{option} {path!r}: the folder {str(target.parent)!r} does not exist"
+            )
+
+
+def _write_csv(path: str, result, overwrite: bool) -> None:
+    """The per-frame table, atomically (a full disk or Ctrl-C leaves no partial file)."""
     write_inverse_csv(path, result, overwrite=overwrite)
 
 
@@ -380,9 +406,7 @@ def _run_trial_inverse(args: argparse.Namespace) -> int:
             "--params applies to Winter's stride; --opensim-setup uses the"
             " trial's measured reactions"
         )
-    for path in (args.csv, args.sto):
-        if path is not None and Path(path).exists() and not args.force:
-            raise InputError(f"{path!r} exists; pass --force to replace it")
+    _check_outputs(args, ("--csv", "--sto"))
     folder = _plot_dir(args.plots)
     trial = _load_trial(args)
     if args.run_opensim:
@@ -398,9 +422,9 @@ def _run_trial_inverse(args: argparse.Namespace) -> int:
     if args.timing:
         document["timing"] = {"inverse_dynamics_s": run.wall_time_s}
     if args.csv is not None:
-        _write_csv(args.csv, run.result)
+        _write_csv(args.csv, run.result, overwrite=args.force)
     if args.sto is not None:
-        write_moments_sto(args.sto, run.result, overwrite=True)
+        write_moments_sto(args.sto, run.result, overwrite=args.force)
     if folder is not None:
         from .compare import plot_trial_moments
 
@@ -516,6 +540,9 @@ def run_inverse(args: argparse.Namespace) -> int:
         raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
     if args.opensim_setup is not None:
         return _run_trial_inverse(args)
+    if args.sto is not None:
+        raise InputError("--sto applies with --opensim-setup (a trial's moments) only")
+    _check_outputs(args, ("--csv",))
     folder = _plot_dir(args.plots)
     if args.params is not None and args.vertical_exponent is not None:
         raise InputError(
@@ -556,7 +583,7 @@ def run_inverse(args: argparse.Namespace) -> int:
     if fit is not None:
         document["diagnostics"] = _fit_summary(fit, args.timing)
     if args.csv is not None:
-        _write_csv(args.csv, result)
+        _write_csv(args.csv, result, overwrite=args.force)
     if folder is not None:
         plot_ground_reactions(
             result,

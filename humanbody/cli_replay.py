@@ -31,12 +31,16 @@ import argparse
 import os
 import sys
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-from .anthropometry import Subject
 from .exceptions import HumanbodyError, InputError
-from .model import BodyModel, load_model
-from .replay import ReplayTrajectory, demo_trajectory, serve_replay, write_replay_html
-from .subjects import dumas_mean_subject, winter_subject
+
+# Building the parser imports neither meshcat nor Pinocchio (``humanbody --help`` stays
+# fast): the replay's modules are imported by the functions that run it.
+if TYPE_CHECKING:
+    from .anthropometry import Subject
+    from .model import BodyModel
+    from .replay import ReplayTrajectory
 
 __all__ = [
     "MOTIONS",
@@ -60,6 +64,8 @@ _BSIP_CHOICES = ("dumas2007", "winter1990", "model")
 def subject_named(name: str) -> Subject:
     """The subject of a ``--subject`` choice: :func:`humanbody.subjects.winter_subject` or
     :func:`humanbody.subjects.dumas_mean_subject`."""
+    from .subjects import dumas_mean_subject, winter_subject
+
     if name == "winter":
         return winter_subject()
     if name in ("dumas-female", "dumas-male"):
@@ -148,6 +154,7 @@ def replay_trial(
     """
     from .inverse import inverse_dynamics
     from .io.opensim_trial import load_opensim_trial
+    from .model import load_model
     from .replay import replay_from_inverse
 
     trial = load_opensim_trial(setup_path, bsip=bsip)
@@ -160,6 +167,9 @@ def replay_trial(
 
 def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajectory]:
     """The body and motion of ``--subject`` and ``--motion`` (Winter's stride or the demo)."""
+    from .model import load_model
+    from .replay import demo_trajectory
+
     subject = args.subject or "winter"
     motion = args.motion or ("winter" if subject == "winter" else "demo")
     if motion == "winter" and subject != "winter":
@@ -184,6 +194,8 @@ def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajecto
 
 def run(args: argparse.Namespace) -> int:
     """Run ``humanbody replay`` with parsed arguments; returns the exit status."""
+    from .replay import serve_replay, write_replay_html
+
     try:
         if not args.serve:
             for option, value in (

@@ -299,14 +299,19 @@ def _legend_below(figure, axis, n_columns: int = 3) -> None:
 
 
 def _save(figure, path: str | Path) -> Path:
+    """Write a figure as PNG through a temporary file renamed into place (an interruption
+    or a full disk leaves the old file or none, never a truncated one)."""
+    from .io.staging import staged_file
+
     target = Path(path)
     if target.parent and not target.parent.exists():
         raise InputError(f"folder {str(target.parent)!r} for the figure does not exist")
     # Fixed metadata: the same inputs give the same bytes.
     try:
-        figure.savefig(target, format="png", metadata={"Software": None})
-    except OSError as error:
-        raise InputError(f"figure {str(target)!r} cannot be written: {error.strerror}") from None
+        with staged_file(target) as temporary:
+            figure.savefig(temporary, format="png", metadata={"Software": None})
+    except InputError as error:
+        raise InputError(f"figure {error}") from None
     return target
 
 

@@ -11,6 +11,10 @@ It runs, in one process, what the other commands run, so that its outputs are th
 4. the replay of the simulated single support → ``replay.html`` (self-contained);
 5. ``index.html``: a report of all the above, its numbers formatted from the JSON files.
 
+The folder is built under a temporary name beside its target and renamed when complete
+(:func:`humanbody.io.staging.staged_folder`): Ctrl-C, SIGTERM or a full disk leaves no
+partial folder, and the next run needs no ``--force``.
+
 Only the wall-time entries of ``simulate.json`` (``wall_s``, ``fit_wall_s``,
 ``command_wall_s``) differ from one run to the next; everything else is byte-identical.
 """
@@ -27,6 +31,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .exceptions import InputError
+from .io.staging import staged_folder, write_text_atomic
 
 __all__ = ["DEMO_FILES", "add_arguments", "run", "run_demo"]
 
@@ -47,11 +52,13 @@ DEMO_FILES = (
 
 
 class _Progress:
-    """Step lines and a text progress bar on a stream (stderr by default)."""
+    """Step lines on a stream (stderr by default) and, on a terminal only, a progress bar
+    (tqdm): in a log file only the step lines appear, no carriage-return updates."""
 
     def __init__(self, stream, n_steps: int) -> None:
         self.stream, self.n_steps, self.step = stream, n_steps, 0
         self.started = time.perf_counter()
+        self._bars: list = []
 
     def begin(self, what: str) -> float:
         self.step += 1
@@ -59,39 +66,42 @@ class _Progress:
         return time.perf_counter()
 
     def end(self, since: float) -> None:
+        self.close()
         print(f"      done in {time.perf_counter() - since:.1f} s", file=self.stream, flush=True)
 
     def bar(self, label: str) -> Callable[[int, int], None]:
-        shown = [None]
+        """A ``progress(done, total)`` callback drawing a bar (nothing off a terminal)."""
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=1,
+            desc=f"      {label}",
+            file=self.stream,
+            disable=None,  # off when the stream is not a terminal
+            leave=True,
+            dynamic_ncols=True,
+            bar_format="{desc} {bar} {n_fmt}/{total_fmt}",
+        )
+        self._bars.append(bar)
 
         def show(done: int, total: int) -> None:
-            if shown[0] == (done, total):
+            if bar.disable:
                 return
-            shown[0] = (done, total)
-            width = 30
-            filled = int(width * min(done, total) / max(total, 1))
-            end = "\n" if done >= total else ""
-            print(
-                f"\r      {label} [{'#' * filled}{'.' * (width - filled)}] {done}/{total}",
-                end=end,
-                file=self.stream,
-                flush=True,
-            )
+            if bar.total != total:
+                bar.total = total
+            bar.n = min(done, total)
+            bar.refresh()
 
         return show
 
+    def close(self) -> None:
+        for bar in self._bars:
+            bar.close()
+        self._bars.clear()
 
-def _check_folder(out: Path, force: bool) -> None:
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {str(out)!r} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise InputError(
-            f"--out {str(out)!r} is not empty; pass --force to overwrite it or choose another"
-        )
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise InputError(f"--out {str(out)!r} cannot be created: {error.strerror}") from error
+
+def _write_json(path: Path, document: dict) -> None:
+    write_text_atomic(path, json.dumps(document, indent=1) + "\n")
 
 
 def _captured_json(run: Callable[[argparse.Namespace], int], args: argparse.Namespace) -> dict:
@@ -104,25 +114,47 @@ def _captured_json(run: Callable[[argparse.Namespace], int], args: argparse.Name
 def run_demo(out_dir: str | Path = "humanbody-demo", force: bool = False, stream=None) -> dict:
     """Run the whole pipeline into ``out_dir``; returns the combined JSON documents.
 
+    The folder is built under a temporary name beside ``out_dir`` and renamed when
+    complete (:func:`humanbody.io.staging.staged_folder`): an interruption, a full disk or
+    a failed step leaves no partial folder, and ``force`` replaces an old folder only once
+    the new one is complete.
+
     Args:
-        out_dir: Folder to write into (created); must be empty unless ``force``.
-        force: Overwrite the files of a non-empty folder.
+        out_dir: Folder to write (created); must be empty or absent unless ``force``.
+        force: Replace a non-empty folder (as a whole, once the new one is complete).
         stream: Where progress goes (default stderr).
 
     Raises:
-        InputError: The folder is not empty (without ``force``) or cannot be written.
+        InputError: The folder is not empty (without ``force``) or cannot be written (the
+            message names the path and the system's reason).
     """
+    stream = stream or sys.stderr
+    out = Path(out_dir)
+    progress = _Progress(stream, 6)
+    try:
+        with staged_folder(out, force=force, what="the demo") as staging:
+            inverse, simulate = _build(staging, progress)
+            progress.begin(f"moving the demo into {out}/")
+    finally:
+        progress.close()
+    total = time.perf_counter() - progress.started
+    print(
+        f"wrote {len(DEMO_FILES)} files into {out}/ in {total:.0f} s; open {out / 'index.html'}",
+        file=stream,
+    )
+    return {"inverse": inverse, "simulate": simulate}
+
+
+def _build(out: Path, progress: _Progress) -> tuple[dict, dict]:
+    """Write every file of :data:`DEMO_FILES` into ``out`` (the staging folder)."""
     from . import cli_inverse, cli_simulate
+    from .demo_report import build_demo_report
     from .replay import replay_from_simulation, write_replay_html
     from .subjects import winter_subject
     from .urdf import write_urdf
 
-    stream = stream or sys.stderr
-    out = Path(out_dir)
-    _check_folder(out, force)
     plots = out / "plots"
-    plots.mkdir(exist_ok=True)
-    progress = _Progress(stream, 5)
+    plots.mkdir()
 
     since = progress.begin("building Winter's subject and its URDF")
     write_urdf(out / "winter.urdf", winter_subject())
@@ -133,7 +165,7 @@ def run_demo(out_dir: str | Path = "humanbody-demo", force: bool = False, stream
     cli_inverse.add_inverse_arguments(parser)
     args = parser.parse_args(["--json", "--csv", str(out / "inverse.csv"), "--plots", str(plots)])
     inverse = _captured_json(cli_inverse.run_inverse, args)
-    (out / "inverse.json").write_text(json.dumps(inverse, indent=1) + "\n", encoding="utf-8")
+    _write_json(out / "inverse.json", inverse)
     progress.end(since)
 
     since = progress.begin("underactuated single support: shooting fit (humanbody simulate)")
@@ -143,7 +175,7 @@ def run_demo(out_dir: str | Path = "humanbody-demo", force: bool = False, stream
     computed = cli_simulate.compute_simulation(args, progress=progress.bar("fit"))
     simulate = dict(computed.document)
     simulate["plots"] = [Path(p).relative_to(out).as_posix() for p in simulate["plots"]]
-    (out / "simulate.json").write_text(json.dumps(simulate, indent=1) + "\n", encoding="utf-8")
+    _write_json(out / "simulate.json", simulate)
     progress.end(since)
 
     since = progress.begin("replay of the simulation (self-contained HTML)")
@@ -152,19 +184,12 @@ def run_demo(out_dir: str | Path = "humanbody-demo", force: bool = False, stream
     progress.end(since)
 
     since = progress.begin("report")
-    from .demo_report import build_demo_report
-
-    (out / "index.html").write_text(build_demo_report(inverse, simulate), encoding="utf-8")
+    write_text_atomic(out / "index.html", build_demo_report(inverse, simulate))
     progress.end(since)
     missing = [name for name in DEMO_FILES if not (out / name).is_file()]
     if missing:  # a bug of ours, not the user's: say so plainly
         raise RuntimeError(f"demo did not write {missing}")
-    total = time.perf_counter() - progress.started
-    print(
-        f"wrote {len(DEMO_FILES)} files into {out}/ in {total:.0f} s; open {out / 'index.html'}",
-        file=stream,
-    )
-    return {"inverse": inverse, "simulate": simulate}
+    return inverse, simulate
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -180,7 +205,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="humanbody-demo",
         help="output folder (default humanbody-demo/)",
     )
-    parser.add_argument("--force", action="store_true", help="write into a non-empty folder")
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace a non-empty folder (once the new one is complete)",
+    )
     parser.add_argument(
         "--opensim-setup",
         metavar="SETUP.xml",

@@ -33,6 +33,7 @@ because URDF needs them (500 N·m and 30 rad/s, no physiological claim).
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -374,8 +375,9 @@ def write_urdf(
 ) -> Path:
     """Build a subject's URDF and write it, with its unit-sphere mesh beside it.
 
-    The text is built first and written to a temporary file that is renamed into place, so
-    a failure leaves no half-written file.
+    Both files are written under temporary names and renamed into place only when both
+    are complete, so a failure (a full disk, Ctrl-C) leaves both or neither: never the URDF
+    without its mesh, nor a half-written file.
 
     Args:
         path: Where to write the ``.urdf`` file.
@@ -386,6 +388,11 @@ def write_urdf(
 
     Returns:
         The path written.
+
+    Raises:
+        InputError: The path is a folder, exists (without ``overwrite``), its folder does
+            not exist, the mesh's folder is a file, or a write fails (one line naming the
+            path and the system's reason).
     """
     path = Path(path)
     if path.exists() and path.is_dir():
@@ -396,20 +403,56 @@ def write_urdf(
         raise InputError(f"out path {str(path)!r} exists; pass overwrite=True to replace it")
     if not path.parent.is_dir():
         raise InputError(f"out path {str(path)!r}: folder {str(path.parent)!r} does not exist")
-    text = build_urdf(subject, upper_body=upper_body, **kwargs)
     mesh = path.parent / kwargs.get("mesh_filename", MESH_FILENAME)
-    _atomic_write(path, text)
-    if not mesh.exists() or mesh.read_text(encoding="utf-8") != unit_sphere_obj():
-        mesh.parent.mkdir(parents=True, exist_ok=True)
-        _atomic_write(mesh, unit_sphere_obj())
+    for folder in reversed(mesh.parents):
+        if folder.exists() and not folder.is_dir():
+            raise InputError(
+                f"{str(folder)!r} is a file: the URDF's mesh ({str(mesh)!r}) goes in a folder"
+                " of that name; move the file or write the URDF elsewhere"
+            )
+    if mesh.is_dir():
+        raise InputError(f"the URDF's mesh {str(mesh)!r} is a folder; move it away")
+    text = build_urdf(subject, upper_body=upper_body, **kwargs)
+    _write_both(path, text, mesh)
     return path
 
 
-def _atomic_write(path: Path, text: str) -> None:
-    temporary = path.with_name(f".{path.name}.tmp")
+def _write_both(path: Path, text: str, mesh: Path) -> None:
+    """The URDF and (if it is missing or differs) its mesh: both or neither.
+
+    Each is written under a temporary name; the mesh is renamed into place just before
+    the URDF, and a failure after that removes the new mesh (and any folder made for it).
+    """
+    from .io.staging import staged_file
+
+    mesh_text = unit_sphere_obj()
+    mesh_existed = mesh.is_file()
     try:
-        temporary.write_text(text, encoding="utf-8")
-        temporary.replace(path)
-    except OSError as error:
-        temporary.unlink(missing_ok=True)
-        raise InputError(f"cannot write {str(path)!r}: {error.strerror}") from error
+        write_mesh = not (mesh_existed and mesh.read_text(encoding="utf-8") == mesh_text)
+    except (OSError, UnicodeDecodeError):
+        write_mesh = True
+    made = [folder for folder in reversed(mesh.parents) if not folder.exists()]
+    try:
+        for folder in made:
+            folder.mkdir()
+        with staged_file(path) as urdf_temporary:
+            _write_text(urdf_temporary, text)
+            if write_mesh:
+                with staged_file(mesh) as mesh_temporary:
+                    _write_text(mesh_temporary, mesh_text)
+    except BaseException as error:
+        if write_mesh and not mesh_existed:
+            mesh.unlink(missing_ok=True)
+        for folder in reversed(made):
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        if isinstance(error, OSError):
+            where = error.filename or path
+            raise InputError(f"cannot write {str(where)!r}: {error.strerror}") from None
+        raise
+
+
+def _write_text(path: Path, text: str) -> None:
+    from .io.staging import write_new
+
+    write_new(path, text.encode("utf-8"))

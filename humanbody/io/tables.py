@@ -8,9 +8,7 @@ import io
 import os
 from pathlib import Path
 
-import numpy as np
-
-from ..exceptions import InputError
+from .staging import write_text_atomic
 
 __all__ = ["INVERSE_CSV_COLUMNS", "write_inverse_csv", "write_text_atomic"]
 
@@ -37,35 +35,11 @@ INVERSE_CSV_COLUMNS = (
 )
 
 
-def write_text_atomic(path: str | os.PathLike[str], text: str, *, overwrite: bool = False) -> Path:
-    """Write ``text`` to ``path`` through a temporary file renamed into place.
-
-    Raises:
-        InputError: The path exists (without ``overwrite``), its folder does not, or the
-            write fails (the message names the path and the system's reason).
-    """
-    target = Path(path)
-    if target.is_dir():
-        raise InputError(f"{str(target)!r} is a folder; give a file name")
-    if target.exists() and not overwrite:
-        raise InputError(f"{str(target)!r} exists; pass --force to replace it")
-    if not target.parent.is_dir():
-        raise InputError(f"the folder of {str(target)!r} does not exist")
-    temporary = target.with_name(f".{target.name}.{os.getpid()}.tmp")
-    try:
-        temporary.write_text(text, encoding="utf-8")
-        os.replace(temporary, target)
-    except OSError as error:
-        raise InputError(f"{str(target)!r} cannot be written: {error.strerror}") from None
-    finally:
-        if temporary.exists():
-            temporary.unlink()
-    return target
-
-
 def write_inverse_csv(path: str | os.PathLike[str], result, *, overwrite: bool = False) -> Path:
     """The per-frame table of an inverse-dynamics result (:data:`INVERSE_CSV_COLUMNS`); an
     empty cell where the centre of pressure is undefined (foot unloaded)."""
+    import numpy as np  # here, not at the top: the CLI's parser imports this module
+
     columns = [
         result.time_s,
         result.cycle_pct,
