@@ -1,5 +1,9 @@
 """Small validators shared by the value objects: each raises :class:`InputError` naming the
-field, the value and what is valid."""
+field, the value and what is valid.
+
+A bool is not a number here: ``True`` where a float is expected is refused (Python counts
+it as 1, so a JSON ``true`` would otherwise become 1 N/m), and so is a string (``"5e4"``
+is text, not a number, even if ``float()`` would read it)."""
 
 from __future__ import annotations
 
@@ -11,8 +15,29 @@ import numpy as np
 from .exceptions import InputError
 
 
+def _is_bool(value: object) -> bool:
+    return isinstance(value, bool | np.bool_)
+
+
+def _holds_bool(value: object) -> bool:
+    """Whether ``value`` is a bool, a bool array or a (nested) sequence holding a bool."""
+    if _is_bool(value):
+        return True
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "b":
+            return True
+        return value.dtype == object and any(_holds_bool(item) for item in value.flat)
+    if isinstance(value, list | tuple):
+        return any(_holds_bool(item) for item in value)
+    return False
+
+
 def finite_float(field: str, value: object) -> float:
-    """Return ``value`` as a finite float, or raise naming ``field``."""
+    """Return ``value`` as a finite float, or raise naming ``field``.
+
+    Bools and strings are refused although ``float()`` accepts them."""
+    if _is_bool(value) or isinstance(value, str | bytes):
+        raise InputError(f"{field} must be a number, got {value!r} ({type(value).__name__})")
     try:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -59,7 +84,10 @@ def one_of(field: str, value: object, valid: Iterable[str]) -> str:
 
 def finite_array(field: str, value: object, shape: tuple[int | None, ...] | None = None):
     """Return ``value`` as a float array with only finite entries and the given shape
-    (``None`` in ``shape`` matches any length)."""
+    (``None`` in ``shape`` matches any length). Bool entries are refused."""
+    if _holds_bool(value):
+        what = repr(value) if _is_bool(value) else f"a {type(value).__name__} holding bools"
+        raise InputError(f"{field} must be an array of numbers, not bools, got {what}")
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

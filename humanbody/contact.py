@@ -60,12 +60,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 import pinocchio as pin
 
 from . import _kernels
-from ._validate import finite_array, finite_float, nonnegative_float, positive_float
+from ._validate import finite_array, finite_float, positive_float
 from .exceptions import InputError
 
 __all__ = [
@@ -100,24 +101,97 @@ def _power_spring(depth_m: np.ndarray, exponent: float, reference_depth_m: float
     return reference_depth_m * (np.maximum(depth_m, 0.0) / reference_depth_m) ** exponent
 
 
+#: Plausible ranges of the contact constants, per point, with the physical reason; a value
+#: outside is a unit or sign mistake, not a floor (the ``--params`` files, the API).
+CONTACT_RANGES = MappingProxyType(
+    {
+        # 1 N/m is humanbody.fit's floor: a point carrying 1 N per metre of slide is no
+        # horizontal contact at all; the Winter fit with friction gives 23 N/m
+        # (docs/inverse.md), μ doing the work. K_x = 0 has no slip law (x₀ = x + F_x/K_x).
+        "K_x_N_per_m": (1.0, 1.0e7),
+        # Below 100 N/m per point the 8 sole points carry a 700 N body only 0.9 m deep (a
+        # leg's length): no contact. Above 1e7 N/m 4 points carry body weight less than
+        # 0.1 mm deep (18 µm), far below the millimetre accuracy of the model's sole
+        # heights: a unit mistake, not a floor (K = 1e12 gave reactions of 4.5e7 BW).
+        # The same upper bound for K_x, also humanbody.fit's.
+        "K_y_N_per_m": (1.0e2, 1.0e7),
+        # 1e5 N·s/m is the critical damping 2·sqrt(K·m) of 250 kg on the stiffest allowed
+        # spring (1e7 N/m): more is overdamped whatever K. 0 is valid (the Winter fit's D_y
+        # is 0, docs/inverse.md).
+        "D_x_Ns_per_m": (0.0, 1.0e5),
+        "D_y_Ns_per_m": (0.0, 1.0e5),
+        # The floor of the lab, in the world (lab) frame whose origin is on or near it: 10 m
+        # away is a unit mistake (millimetres given as metres), not a floor.
+        "ground_height_m": (-10.0, 10.0),
+        # Wet ice is about 0.02-0.05 and rubber on dry concrete about 1; μ = 0 (no
+        # horizontal force at all) is no floor anyone walks on; 3 is humanbody.fit's upper
+        # bound.
+        "friction_coefficient": (0.01, 3.0),
+        # A depth the sole reaches: from 0.1 mm to 10 cm (deeper is sand, not a floor).
+        "reference_depth_m": (1.0e-4, 0.1),
+    }
+)
+_UNITS = MappingProxyType(
+    {
+        "K_x_N_per_m": "N/m",
+        "K_y_N_per_m": "N/m",
+        "D_x_Ns_per_m": "N·s/m",
+        "D_y_Ns_per_m": "N·s/m",
+        "ground_height_m": "m",
+        "friction_coefficient": "",
+        "reference_depth_m": "m",
+    }
+)
+_REASONS = MappingProxyType(
+    {
+        "K_x_N_per_m": "per point; below 1 N/m is no horizontal contact, above 1e7 N/m a"
+        " sole would hold body weight within 0.1 mm",
+        "K_y_N_per_m": "per point; below 1e2 N/m the soles would sink a leg's length under"
+        " body weight, above 1e7 N/m they would carry it within 0.1 mm",
+        "D_x_Ns_per_m": "per point; 1e5 N·s/m overdamps 250 kg on the stiffest allowed spring",
+        "D_y_Ns_per_m": "per point; 1e5 N·s/m overdamps 250 kg on the stiffest allowed spring",
+        "ground_height_m": "the lab floor in the lab frame; 10 m away is a unit mistake",
+        "friction_coefficient": "wet ice is about 0.02, rubber on dry concrete about 1",
+        "reference_depth_m": "a depth a sole reaches on a floor",
+    }
+)
+
+
+def _in_contact_range(field: str, value: object) -> float:
+    """``value`` as a float within :data:`CONTACT_RANGES`, else an error with the reason."""
+    low, high = CONTACT_RANGES[field]
+    unit = _UNITS[field]
+    number = finite_float(field, value)
+    if not low <= number <= high:
+        raise InputError(
+            f"{field} must be between {low:g} and {high:g}{(' ' + unit) if unit else ''}"
+            f" ({_REASONS[field]}), got {value!r}"
+        )
+    return number
+
+
 @dataclass(frozen=True)
 class ContactParams:
     """Constants of the contact law, the same for every point (per point, not per foot).
 
+    Every number is checked against the ranges of ``CONTACT_RANGES`` (bools and strings
+    are not numbers); the physical reason of each range is in the error message and beside
+    the constant.
+
     Attributes:
-        K_x_N_per_m: Horizontal stiffness per point in [N/m], > 0.
-        K_y_N_per_m: Vertical stiffness per point in [N/m], > 0.
-        D_x_Ns_per_m: Horizontal damping per point in [N·s/m], >= 0.
-        D_y_Ns_per_m: Vertical damping per point in [N·s/m], >= 0.
-        ground_height_m: Height y_g of the ground in the world frame in [m].
-        friction_coefficient: Coulomb coefficient μ >= 0 of the slipping anchor, or
+        K_x_N_per_m: Horizontal stiffness per point in [N/m], 1 to 1e7.
+        K_y_N_per_m: Vertical stiffness per point in [N/m], 1e2 to 1e7.
+        D_x_Ns_per_m: Horizontal damping per point in [N·s/m], 0 to 1e5.
+        D_y_Ns_per_m: Vertical damping per point in [N·s/m], 0 to 1e5.
+        ground_height_m: Height y_g of the ground in the world frame in [m], −10 to 10.
+        friction_coefficient: Coulomb coefficient μ (0.01 to 3) of the slipping anchor, or
             ``None`` for the paper's pure anchored spring.
         clamp_adhesion: Clamp F_y at >= 0 and zero F_x of unloaded points.
         vertical_exponent: Exponent n in (0, 3] of the vertical spring; 1 is the paper's
             linear eq. 1, other values the power law of the module docstring (not the
             paper's law).
-        reference_depth_m: Reference depth δ₀ > 0 of the power law in [m]; it only sets
-            the scale of K_y and has no effect when ``vertical_exponent`` is 1.
+        reference_depth_m: Reference depth δ₀ of the power law in [m], 1e-4 to 0.1; it only
+            sets the scale of K_y and has no effect when ``vertical_exponent`` is 1.
     """
 
     K_x_N_per_m: float
@@ -132,21 +206,27 @@ class ContactParams:
 
     def __post_init__(self) -> None:
         checked = {
-            "K_x_N_per_m": positive_float("K_x_N_per_m", self.K_x_N_per_m, "N/m"),
-            "K_y_N_per_m": positive_float("K_y_N_per_m", self.K_y_N_per_m, "N/m"),
-            "D_x_Ns_per_m": nonnegative_float("D_x_Ns_per_m", self.D_x_Ns_per_m, "N·s/m"),
-            "D_y_Ns_per_m": nonnegative_float("D_y_Ns_per_m", self.D_y_Ns_per_m, "N·s/m"),
-            "ground_height_m": finite_float("ground_height_m", self.ground_height_m),
+            name: _in_contact_range(name, getattr(self, name))
+            for name in (
+                "K_x_N_per_m",
+                "K_y_N_per_m",
+                "D_x_Ns_per_m",
+                "D_y_Ns_per_m",
+                "ground_height_m",
+            )
         }
         if self.friction_coefficient is not None:
-            checked["friction_coefficient"] = nonnegative_float(
+            checked["friction_coefficient"] = _in_contact_range(
                 "friction_coefficient", self.friction_coefficient
             )
         if not isinstance(self.clamp_adhesion, bool | np.bool_):
             raise InputError(f"clamp_adhesion must be True or False, got {self.clamp_adhesion!r}")
         checked["clamp_adhesion"] = bool(self.clamp_adhesion)
-        checked["vertical_exponent"], checked["reference_depth_m"] = _vertical_law(
+        checked["vertical_exponent"], _ = _vertical_law(
             self.vertical_exponent, self.reference_depth_m
+        )
+        checked["reference_depth_m"] = _in_contact_range(
+            "reference_depth_m", self.reference_depth_m
         )
         for name, value in checked.items():
             object.__setattr__(self, name, value)

@@ -21,6 +21,8 @@ Bases:
 from __future__ import annotations
 
 import functools
+import math
+import xml.etree.ElementTree as ElementTree
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,6 +51,13 @@ OUT_OF_PLANE_JOINTS = tuple(
     for name in ("hip_adduction", "hip_rotation", "ankle_inversion")
 )
 _REQUIRED_LINKS = ("pelvis", *(f"{s}_{seg}" for s in SIDES for seg in ("thigh", "shank", "foot")))
+_INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
+#: Relative tolerance of the inertia checks, on the largest principal moment. The URDF
+#: stores 10 significant digits (:mod:`humanbody.urdf`): rounding moves a principal moment
+#: by ~1e-10 of the largest, so 1e-7 passes any rounded file yet refuses a tensor whose
+#: moments violate the triangle inequality by more than a rounding (a flat plate is the
+#: limit, A + B = C exactly; no body segment comes near it).
+INERTIA_RTOL = 1e-7
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,6 +216,66 @@ def _read_urdf(path_or_subject: str | Path | Subject, upper_body: bool) -> str:
         raise ModelError(f"URDF file {str(path)!r} cannot be read: {error}") from error
 
 
+def _number(link: str, element: ElementTree.Element, key: str) -> float:
+    """The attribute ``key`` of a link's ``<mass>`` or ``<inertia>`` as a finite float."""
+    text = element.get(key)
+    where = f"link {link!r}: <{element.tag} {key}>"
+    if text is None:
+        raise ModelError(f"{where} is missing; a link's inertial needs it")
+    try:
+        value = float(text)
+    except ValueError:
+        raise ModelError(f"{where} = {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ModelError(f"{where} = {text!r} must be finite")
+    return value
+
+
+def check_urdf_inertials(text: str) -> None:
+    """Refuse a URDF whose link inertials are not a physical rigid body.
+
+    Every ``<inertial>`` must have a finite mass > 0 (read from the XML attribute itself:
+    URDF parsers turn a non-numeric mass such as ``"abc"`` into 0 without a word) and a
+    finite, symmetric inertia tensor that is positive definite and whose principal moments
+    satisfy the triangle inequality A + B >= C (a mass distribution's moments do: C = ∫
+    (x² + y²) dm <= A + B = ∫ (x² + y² + 2z²) dm), both within :data:`INERTIA_RTOL` of the
+    largest moment. Links without an inertial (frames) are massless and fine.
+
+    Raises:
+        ModelError: Naming the link, the value and what is valid.
+    """
+    try:
+        root = ElementTree.fromstring(text)
+    except ElementTree.ParseError as error:
+        raise ModelError(f"malformed URDF: {error}") from error
+    for link in root.iter("link"):
+        name = link.get("name", "?")
+        for inertial in link.findall("inertial"):
+            mass_element, inertia_element = inertial.find("mass"), inertial.find("inertia")
+            if mass_element is None or inertia_element is None:
+                raise ModelError(f"link {name!r}: <inertial> needs both <mass> and <inertia>")
+            mass = _number(name, mass_element, "value")
+            if mass <= 0.0:
+                raise ModelError(f"link {name!r}: mass must be > 0 kg, got {mass!r}")
+            ixx, ixy, ixz, iyy, iyz, izz = (
+                _number(name, inertia_element, key) for key in _INERTIA_KEYS
+            )
+            tensor = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+            moments = np.linalg.eigvalsh(tensor)  # ascending
+            scale = max(float(np.abs(moments).max()), np.finfo(float).tiny)
+            shown = ", ".join(f"{m:.6g}" for m in moments)
+            if moments[0] <= INERTIA_RTOL * scale:
+                raise ModelError(
+                    f"link {name!r}: inertia must be positive definite, its principal"
+                    f" moments are {shown} kg·m²"
+                )
+            if moments[0] + moments[1] < moments[2] * (1.0 - INERTIA_RTOL):
+                raise ModelError(
+                    f"link {name!r}: inertia's principal moments {shown} kg·m² violate the"
+                    " triangle inequality (the two smaller must sum to at least the largest)"
+                )
+
+
 def load_model(
     path_or_subject: str | Path | Subject,
     base: str = "planar",
@@ -227,13 +296,15 @@ def load_model(
         The model, with gravity along −Y and the contact frames found by name.
 
     Raises:
-        ModelError: The file is missing or malformed, or lacks a link or joint the body
-            needs.
+        ModelError: The file is missing or malformed, lacks a link or joint the body
+            needs, or has a link inertial that is no rigid body
+            (:func:`check_urdf_inertials`).
     """
     if base not in BASES:
         raise InputError(f"base must be one of {', '.join(BASES)}, got {base!r}")
     sagittal = base == "planar" if sagittal is None else bool(sagittal)
     text = _read_urdf(path_or_subject, upper_body)
+    check_urdf_inertials(text)
     root = {"planar": pin.JointModelPlanar(), "free-flyer": pin.JointModelFreeFlyer()}.get(base)
     try:
         model = (

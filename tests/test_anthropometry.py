@@ -172,3 +172,43 @@ def test_winter_bsip_option():
     assert body.total_mass_kg == pytest.approx(56.7, rel=1e-12)
     with pytest.raises(InputError, match="bsip"):
         Subject("female", 56.7, 1.56, bsip="dempster")
+
+
+@pytest.mark.parametrize(("mass_kg", "height_m"), [(1.0, 2.5), (500.0, 0.5), (30.0, 2.0)])
+def test_implausible_subject_is_refused_naming_bmi(mass_kg, height_m):
+    """BMI 0.16, 2000 and 7.5 kg/m²: outside 12-60, whatever the hard limits allow."""
+    with pytest.raises(InputError, match="BMI") as raised:
+        Subject("female", mass_kg, height_m)
+    assert "check_plausible=False" in str(raised.value)
+    subject = Subject("female", mass_kg, height_m, check_plausible=False)
+    assert subject.body_mass_kg == mass_kg and subject.height_m == height_m
+
+
+@pytest.mark.parametrize(("mass_kg", "height_m"), [(5.0, 0.6), (320.0, 2.4)])
+def test_implausible_body_mass_is_refused_at_a_plausible_bmi(mass_kg, height_m):
+    """BMI 13.9 and 55.6 kg/m² (plausible), but a body mass outside 10-300 kg."""
+    with pytest.raises(InputError, match=r"body_mass_kg .* is outside 10 to 300 kg") as raised:
+        Subject("male", mass_kg, height_m)
+    assert "BMI" not in str(raised.value)
+    assert Subject("male", mass_kg, height_m, check_plausible=False).body_mass_kg == mass_kg
+
+
+def test_plausible_edges_are_accepted():
+    assert Subject("female", 12.0 * 1.6**2, 1.6).body_mass_kg == pytest.approx(30.72)
+    assert Subject("male", 60.0 * 2.0**2 * 0.999, 2.0).height_m == 2.0
+    assert Subject("male", 10.0, 0.8).body_mass_kg == 10.0
+
+
+def test_override_keeps_the_hard_limits():
+    for kwargs in ({"body_mass_kg": 600.0}, {"height_m": 3.0}, {"body_mass_kg": True}):
+        args = {"sex": "male", "body_mass_kg": 70.0, "height_m": 1.7, **kwargs}
+        with pytest.raises(InputError):
+            Subject(**args, check_plausible=False)
+    with pytest.raises(InputError, match="check_plausible"):
+        Subject("male", 70.0, 1.7, check_plausible="no")
+
+
+def test_positional_callers_still_work():
+    """check_plausible is the last field: the positional order of the others is kept."""
+    subject = Subject("female", 56.7, 1.56, None, None, "positional", "winter1990")
+    assert subject.bsip == "winter1990" and subject.check_plausible is True

@@ -48,6 +48,16 @@ def _simulate(body, **kwargs):
     return simulate(body, **args)
 
 
+def _urdf_with(folder, old: str, new: str) -> Path:
+    """A 56.7 kg, 1.56 m subject's URDF with the first ``old`` replaced by ``new``."""
+    text = build_urdf(Subject("female", 56.7, 1.56))
+    assert old in text
+    path = Path(folder) / "inputs" / "edited.urdf"
+    path.parent.mkdir(exist_ok=True)
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    return path
+
+
 CASES = {
     "sex unknown": (lambda b, t: Subject("robot", 60, 1.6), InputError, "sex"),
     "mass zero": (lambda b, t: Subject("female", 0, 1.6), InputError, "body_mass_kg"),
@@ -124,6 +134,38 @@ CASES = {
         lambda b, t: ContactParams(**{**GOOD_CONTACT, "D_x_Ns_per_m": np.nan}),
         InputError,
         "D_x_Ns_per_m",
+    ),
+    "stiffness a bool": (
+        lambda b, t: ContactParams(**{**GOOD_CONTACT, "K_y_N_per_m": True}),
+        InputError,
+        "K_y_N_per_m",
+    ),
+    "stiffness 1e12": (
+        lambda b, t: ContactParams(**{**GOOD_CONTACT, "K_y_N_per_m": 1e12}),
+        InputError,
+        "within 0.1 mm",
+    ),
+    "stiffness zero": (
+        lambda b, t: ContactParams(**{**GOOD_CONTACT, "K_y_N_per_m": 0}),
+        InputError,
+        "K_y_N_per_m",
+    ),
+    "damping negative": (
+        lambda b, t: ContactParams(**{**GOOD_CONTACT, "D_y_Ns_per_m": -1.0}),
+        InputError,
+        "D_y_Ns_per_m",
+    ),
+    "subject implausible BMI": (lambda b, t: Subject("male", 500, 0.5), InputError, "BMI"),
+    "subject mass a bool": (lambda b, t: Subject("male", True, 1.7), InputError, "body_mass_kg"),
+    "URDF mass not a number": (
+        lambda b, t: load_model(_urdf_with(t, '<mass value="8.2782"/>', '<mass value="abc"/>')),
+        ModelError,
+        "right_thigh",
+    ),
+    "URDF mass negative": (
+        lambda b, t: load_model(_urdf_with(t, '<mass value="8.2782"/>', '<mass value="-8"/>')),
+        ModelError,
+        "mass must be > 0",
     ),
     "friction negative": (
         lambda b, t: ContactParams(**GOOD_CONTACT, friction_coefficient=-1),
@@ -232,12 +274,39 @@ def _cli(*args, cwd):
 CLI_CASES = {
     "negative mass": (["urdf", "--mass-kg", "-1", "--out", "x.urdf"], "body_mass_kg"),
     "height out of range": (["urdf", "--height-m", "9", "--out", "x.urdf"], "height_m"),
+    "implausible subject": (
+        ["urdf", "--mass-kg", "500", "--height-m", "0.5", "--out", "x.urdf"],
+        "BMI",
+    ),
     "output folder missing": (["urdf", "--out", "nowhere/x.urdf"], "does not exist"),
     "replay port out of range": (["replay", "--serve", "--port", "70000"], "port"),
     "replay into a missing folder": (["replay", "--html", "nowhere/r.html"], "does not exist"),
     "simulate step negative": (["simulate", "--dt-s", "-1"], "dt_s"),
     "inverse csv into a missing folder": (["inverse", "--csv", "nowhere/x.csv"], "--csv"),
 }
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        ("K_y_N_per_m", True, "K_y_N_per_m must be a number, got True"),
+        ("K_y_N_per_m", 1e12, "within 0.1 mm"),
+        ("D_y_Ns_per_m", -5.0, "D_y_Ns_per_m"),
+        ("K_x_N_per_m", "5e4", "K_x_N_per_m must be a number"),
+    ],
+)
+def test_cli_params_file_bad_value(tmp_path, key, value, message):
+    """``inverse --params``: a JSON true, an absurd stiffness, a negative damping and a
+    number written as a string are refused in one line naming the key."""
+    import json
+
+    params = {"K_x_N_per_m": 5e3, "K_y_N_per_m": 2e4, "D_x_Ns_per_m": 150.0, "D_y_Ns_per_m": 0.0}
+    params[key] = value
+    (tmp_path / "params.json").write_text(json.dumps({"params": params}), encoding="utf-8")
+    result = _cli("inverse", "--params", "params.json", cwd=tmp_path)
+    assert result.returncode == 1, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "Traceback" not in result.stderr, lines
 
 
 def test_cli_refuses_to_overwrite(tmp_path):

@@ -136,13 +136,17 @@ def test_friction_limits_force_and_reanchors():
     assert np.abs(pure[:, 0]).max() > 10 * mu * f_y.max()
 
 
-def test_huge_friction_coefficient_is_the_pure_spring():
+def test_friction_inside_the_cone_is_the_pure_spring():
     position, velocity = random_trajectory(1)
     # No vertical speed, so no point is unloaded: there the friction model lets the anchor
     # follow a free point, while the pure spring keeps it (see the module docstring).
     velocity[..., 1] = 0.0
-    pure = compute_contact_forces(position, velocity, params())
-    sticky = compute_contact_forces(position, velocity, params(friction_coefficient=1e12))
+    # μ = 3 is the largest allowed: a soft, undamped anchor under a stiff vertical spring
+    # keeps every point inside the cone, where the friction law is the pure spring.
+    law = dict(K_x_N_per_m=1.0, K_y_N_per_m=1e7, D_x_Ns_per_m=0.0)
+    pure = compute_contact_forces(position, velocity, params(**law))
+    sticky = compute_contact_forces(position, velocity, params(friction_coefficient=3.0, **law))
+    assert sticky.in_contact.any() and not sticky.slipping.any()
     # The loop and the vectorised anchors do the same float operations: bit-identical.
     np.testing.assert_array_equal(sticky.force_N, pure.force_N)
     np.testing.assert_array_equal(sticky.anchor_x_m, pure.anchor_x_m)
@@ -234,6 +238,82 @@ def test_invalid_params_raise_naming_the_field(field, value):
         params(**{field: value})
 
 
+#: Every field × {0, negative, NaN, inf, a bool, a string}: the values the law accepts.
+#: Damping may be 0 (undamped: the Winter fit's D_y is 0); the ground is any height near
+#: the lab origin, 0 and −1 m included; clamp_adhesion is a bool and only a bool.
+_BAD_KINDS = {"zero": 0.0, "negative": -1.0, "nan": math.nan, "inf": math.inf}
+_BAD_KINDS.update({"bool": True, "string": "abc"})
+_VALID = {
+    ("D_x_Ns_per_m", "zero"),
+    ("D_y_Ns_per_m", "zero"),
+    ("ground_height_m", "zero"),
+    ("ground_height_m", "negative"),
+    ("clamp_adhesion", "bool"),
+}
+_FIELDS = (
+    "K_x_N_per_m",
+    "K_y_N_per_m",
+    "D_x_Ns_per_m",
+    "D_y_Ns_per_m",
+    "ground_height_m",
+    "friction_coefficient",
+    "clamp_adhesion",
+    "vertical_exponent",
+    "reference_depth_m",
+)
+
+
+def test_every_field_is_covered():
+    import dataclasses
+
+    assert {f.name for f in dataclasses.fields(ContactParams)} == set(_FIELDS)
+
+
+@pytest.mark.parametrize("kind", list(_BAD_KINDS))
+@pytest.mark.parametrize("field", _FIELDS)
+def test_every_field_against_impossible_values(field, kind):
+    value = _BAD_KINDS[kind]
+    if (field, kind) in _VALID:
+        p = params(**{field: value})
+        assert getattr(p, field) == value and type(getattr(p, field)) is type(value)
+        return
+    with pytest.raises(InputError, match=field) as raised:
+        params(**{field: value})
+    assert repr(value) in str(raised.value)
+
+
+@pytest.mark.parametrize(
+    ("field", "low", "high", "reason"),
+    [
+        ("K_x_N_per_m", 1.0, 1e7, "0.1 mm"),
+        ("K_y_N_per_m", 1e2, 1e7, "leg's length"),
+        ("D_x_Ns_per_m", 0.0, 1e5, "overdamps"),
+        ("D_y_Ns_per_m", 0.0, 1e5, "overdamps"),
+        ("ground_height_m", -10.0, 10.0, "unit mistake"),
+        ("friction_coefficient", 0.01, 3.0, "wet ice"),
+        ("reference_depth_m", 1e-4, 0.1, "depth a sole reaches"),
+    ],
+)
+def test_ranges_are_inclusive_and_give_the_physical_reason(field, low, high, reason):
+    assert getattr(params(**{field: low}), field) == low
+    assert getattr(params(**{field: high}), field) == high
+    for value in (low - abs(low) * 1e-3 - 1e-6, high * 1.001, 1e12 if high > 0 else -1e12):
+        with pytest.raises(InputError, match=field) as raised:
+            params(**{field: value})
+        assert reason in str(raised.value) and f"{high:g}" in str(raised.value)
+
+
+def test_values_the_project_uses_are_valid():
+    """The fitted Winter contact (docs/inverse.md), the nominal contact of the forward
+    simulation (docs/forward.md) and the extremes the tests and the fit's bounds use."""
+    params(K_x_N_per_m=23.0, K_y_N_per_m=18_300.0, D_x_Ns_per_m=171.0, D_y_Ns_per_m=0.0)
+    params(K_x_N_per_m=5e4, K_y_N_per_m=5e4, D_x_Ns_per_m=100.0, D_y_Ns_per_m=100.0)
+    params(K_x_N_per_m=5e6, K_y_N_per_m=5e6, D_x_Ns_per_m=0.0, D_y_Ns_per_m=0.0)
+    params(K_x_N_per_m=1.0, D_x_Ns_per_m=1e5, friction_coefficient=0.02)
+    params(K_x_N_per_m=1e7, friction_coefficient=3.0, vertical_exponent=0.6)
+    params(ground_height_m=-0.035, reference_depth_m=0.037)
+
+
 def test_zero_dampers_are_valid():
     p = params(D_x_Ns_per_m=0, D_y_Ns_per_m=0)
     assert p.D_x_Ns_per_m == 0.0 and isinstance(p.D_x_Ns_per_m, float)
@@ -251,10 +331,22 @@ def test_invalid_arrays_raise():
         step_contact_forces(position[0], velocity[0], params(), ContactState.initial(3))
 
 
-def planar_chain_with_points() -> tuple[pin.Model, list[int]]:
+def _seed(seed: int) -> np.random.Generator:
+    """Seed Pinocchio's generator (pin.Inertia.Random, the random sample models) and
+    numpy's legacy one, and return a numpy generator of the same seed."""
+    pin.seed(seed)
+    np.random.seed(seed)  # noqa: NPY002 - the legacy global generator, for any code using it
+    return np.random.default_rng(seed)
+
+
+#: Seeded random states per identity, as Pinocchio's own unit tests loop over many.
+N_STATES = 20
+
+
+def planar_chain_with_points(seed: int = 6) -> tuple[pin.Model, list[int]]:
     """Planar root (x, y, θ) + 3 revolute links about z, two point frames per link."""
     model = pin.Model()
-    rng = np.random.default_rng(6)
+    rng = _seed(seed)
     parent = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "root")
     model.appendBodyToJoint(parent, pin.Inertia.Random(), pin.SE3.Identity())
     frame_ids = []
@@ -270,9 +362,9 @@ def planar_chain_with_points() -> tuple[pin.Model, list[int]]:
     return model, frame_ids
 
 
-def humanoid_with_points() -> tuple[pin.Model, list[int]]:
+def humanoid_with_points(seed: int = 7) -> tuple[pin.Model, list[int]]:
+    rng = _seed(seed)
     model = pin.buildSampleModelHumanoidRandom()
-    rng = np.random.default_rng(7)
     frame_ids = []
     for joint in (3, 3, 9, 15, 20):  # two points on one joint exercise the per-joint sum
         offset = pin.SE3(np.eye(3), rng.uniform(-0.1, 0.1, 3))
@@ -281,11 +373,13 @@ def humanoid_with_points() -> tuple[pin.Model, list[int]]:
     return model, frame_ids
 
 
+@pytest.mark.parametrize("seed", range(N_STATES))
 @pytest.mark.parametrize("build", [planar_chain_with_points, humanoid_with_points])
-def test_joint_forces_match_jacobian_transpose(build):
-    model, frame_ids = build()
+def test_joint_forces_match_jacobian_transpose(build, seed):
+    """τ(fext) = τ(0) − Σ Jᵀf over 20 seeded random models, states and forces."""
+    model, frame_ids = build(seed)
     data = model.createData()
-    rng = np.random.default_rng(8)
+    rng = np.random.default_rng(1000 + seed)
     q = pin.integrate(model, pin.neutral(model), rng.normal(size=model.nv))
     v, a = rng.normal(size=model.nv), rng.normal(size=model.nv)
     force = rng.normal(0.0, 300.0, (len(frame_ids), 3))

@@ -1,5 +1,8 @@
 """The Pinocchio model: mass, kinematics against yourdfpy, dynamics identities, signs."""
 
+import math
+import xml.etree.ElementTree as ElementTree
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -11,6 +14,15 @@ from humanbody.model import load_model
 from humanbody.urdf import build_urdf, contact_frame_names, write_urdf
 
 SUBJECT = Subject("female", 56.7, 1.56, name="test")
+#: 20 seeded random states per identity, as Pinocchio's own unit tests loop over many.
+N_STATES = 20
+
+
+def _seeded(seed: int) -> np.random.Generator:
+    """Seed numpy's and Pinocchio's generators (pin.randomConfiguration, pin.*.Random)."""
+    np.random.seed(seed)  # noqa: NPY002 - the legacy global generator, for any code using it
+    pin.seed(seed)
+    return np.random.default_rng(seed)
 
 
 @pytest.fixture(scope="module")
@@ -75,8 +87,8 @@ def test_kinematics_agree_with_yourdfpy(tmp_path):
 def test_aba_inverts_rnea(base):
     body = load_model(SUBJECT, base=base)
     model, data = body.model, body.create_data()
-    rng = np.random.default_rng(3)
-    for _ in range(20):
+    rng = _seeded(3)
+    for _ in range(N_STATES):
         q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
         v, a = rng.normal(size=model.nv), rng.normal(size=model.nv)
         tau = pin.rnea(model, data, q, v, a)
@@ -84,8 +96,10 @@ def test_aba_inverts_rnea(base):
         np.testing.assert_allclose(pin.aba(model, data, q, v, tau), a, atol=1e-9)
 
 
-def test_rnea_at_rest_is_gravity(planar):
+@pytest.mark.parametrize("seed", range(N_STATES))
+def test_rnea_at_rest_is_gravity(planar, seed):
     model, data = planar.model, planar.create_data()
+    _seeded(seed)
     q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
     zero = np.zeros(model.nv)
     gravity = pin.computeGeneralizedGravity(model, data, q)
@@ -171,3 +185,84 @@ def test_missing_and_malformed_urdf(tmp_path):
         load_model(partial)
     with pytest.raises(InputError, match="base"):
         load_model(SUBJECT, base="floating")
+
+
+def test_random_configurations_are_seeded(planar):
+    """The identities above are reproducible: the same seed gives the same states."""
+    model = planar.model
+    _seeded(5)
+    first = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    _seeded(5)
+    again = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
+    np.testing.assert_array_equal(first, again)
+
+
+# --- physically impossible inertials are refused ------------------------------------------
+
+
+def _edited_urdf(tmp_path, link: str, tag: str, key: str, value: str):
+    """The subject's URDF with one attribute of one link's inertial replaced."""
+    root = ElementTree.fromstring(build_urdf(SUBJECT))
+    element = root.find(f"./link[@name='{link}']/inertial/{tag}")
+    assert element is not None
+    element.set(key, value)
+    path = tmp_path / "edited.urdf"
+    path.write_text(ElementTree.tostring(root, encoding="unicode"), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("link", "tag", "key", "value", "message"),
+    [
+        ("right_thigh", "mass", "value", "-8.2", "mass must be > 0"),
+        ("right_thigh", "mass", "value", "0", "mass must be > 0"),
+        # yourdfpy (and so a parser that does not look) reads "abc" as 0 kg.
+        ("pelvis", "mass", "value", "abc", "'abc' is not a number"),
+        ("left_foot", "mass", "value", "nan", "must be finite"),
+        ("left_foot", "mass", "value", "inf", "must be finite"),
+        ("right_shank", "inertia", "ixx", "NaN", "must be finite"),
+        ("right_shank", "inertia", "iyy", "-0.0036", "positive definite"),
+        ("right_shank", "inertia", "ixy", "1.0", "positive definite"),
+        # Positive definite, but C > A + B: no mass distribution has these moments.
+        ("right_shank", "inertia", "izz", "0.05", "triangle inequality"),
+    ],
+)
+def test_impossible_inertials_are_refused_naming_the_link(
+    tmp_path, link, tag, key, value, message
+):
+    path = _edited_urdf(tmp_path, link, tag, key, value)
+    with pytest.raises(ModelError, match=message) as raised:
+        load_model(path)
+    assert repr(link) in str(raised.value)
+
+
+def test_missing_mass_attribute_is_refused(tmp_path):
+    root = ElementTree.fromstring(build_urdf(SUBJECT))
+    del root.find("./link[@name='right_foot']/inertial/mass").attrib["value"]
+    path = tmp_path / "no_mass.urdf"
+    path.write_text(ElementTree.tostring(root, encoding="unicode"), encoding="utf-8")
+    with pytest.raises(ModelError, match=r"'right_foot'.*missing"):
+        load_model(path)
+
+
+def test_shipped_inertials_are_far_from_the_limits():
+    """Every segment of the shipped subjects is well inside the checks: the smallest
+    triangle margin (A + B − C)/C is 11 % (the shank), far above the 1e-7 tolerance."""
+    from humanbody.model import INERTIA_RTOL
+    from humanbody.subjects import winter_subject
+
+    for subject in (SUBJECT, winter_subject(), Subject("male", 80.0, 1.8)):
+        for upper_body in (True, False):
+            root = ElementTree.fromstring(build_urdf(subject, upper_body=upper_body))
+            for inertia in root.iter("inertia"):
+                i = {k: float(inertia.get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+                tensor = np.array(
+                    [
+                        [i["ixx"], i["ixy"], i["ixz"]],
+                        [i["ixy"], i["iyy"], i["iyz"]],
+                        [i["ixz"], i["iyz"], i["izz"]],
+                    ]
+                )
+                a, b, c = np.linalg.eigvalsh(tensor)
+                assert (a + b - c) / c > 0.1 > 1e3 * INERTIA_RTOL
+                assert math.isfinite(a) and a > 0.0
