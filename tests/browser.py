@@ -103,7 +103,8 @@ def screenshot(
             animations included; ``None`` shoots after the load event (needed for pages
             fed through a WebSocket, which virtual time never waits for).
         offline: Run the browser with no network at all (see
-            :func:`network_namespace_prefix`); skips the test if that is impossible.
+            :func:`network_namespace_prefix`); skips the test if that is impossible,
+            fails it on CI (the ``CI`` environment variable set), like a missing browser.
         timeout_s: Kill the browser after this long [s].
 
     Returns:
@@ -116,7 +117,10 @@ def screenshot(
     if offline:
         namespace = network_namespace_prefix()
         if namespace is None:
-            pytest.skip("cannot create a network namespace here (unshare -n is not permitted)")
+            message = "cannot create a network namespace here (unshare -n is not permitted)"
+            if os.environ.get("CI"):
+                pytest.fail(message + "; CI must allow it (root, or user namespaces)")
+            pytest.skip(message)
         prefix = namespace
     with tempfile.TemporaryDirectory(prefix="humanbody-chromium-") as profile:
         command = [
@@ -142,7 +146,7 @@ def screenshot(
         except subprocess.TimeoutExpired:
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(process.pid, signal.SIGKILL)
-            process.communicate()
+            process.communicate(timeout=60)
             pytest.fail(f"chromium did not finish within {timeout_s:g} s on {url}")
         finally:
             # Its helper processes share the group; none may outlive the shot.

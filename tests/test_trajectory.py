@@ -5,7 +5,7 @@ import pinocchio as pin
 import pytest
 
 from humanbody.exceptions import InputError
-from humanbody.gait import load_winter
+from humanbody.gait import load_winter, shift_half_stride
 from humanbody.model import load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import resample_trajectory, winter_stride_trajectory
@@ -72,6 +72,104 @@ def test_left_leg_is_the_right_half_a_stride_later(setup):
     # knee's angle at 0 % to within the stride's non-closure (~2°).
     assert left[0] == pytest.approx(right[35] - (right[35] - right[34]) / 2, abs=np.radians(3))
     assert np.corrcoef(np.roll(right, -35)[:-1], left[:-1])[0, 1] > 0.98
+
+
+# Worst |difference − Winter| over the interior samples, measured per degree of freedom
+# (q, v, a of Winter's stride, 69.9 Hz). Winter's ω and α are his own differences of
+# filtered data, his angles published rounded to 0.1°, and the pelvis and the left leg are
+# shifted by half a stride (a spline between samples, applied to θ, ω and α each on its
+# own), so they are not central differences of the q here: the left ankle's α differs by
+# 8 rad/s². The bound is 2.5 × the measured worst (the test prints the measured values).
+MEASURED_V_ERROR = {  # [m/s] for the root's vx, vy, [rad/s] for the rest
+    "root_vx": 0.0165,
+    "root_vy": 0.0062,
+    "root_omega": 0.124,
+    "left_hip": 0.095,
+    "left_knee": 0.242,
+    "left_ankle": 0.258,
+    "right_hip": 0.161,
+    "right_knee": 0.078,
+    "right_ankle": 0.081,
+}
+MEASURED_A_ERROR = {  # [m/s²] for the root's ax, ay, [rad/s²] for the rest
+    "root_vx": 0.38,
+    "root_vy": 0.39,
+    "root_omega": 0.53,
+    "left_hip": 1.04,
+    "left_knee": 1.87,
+    "left_ankle": 8.2,
+    "right_hip": 0.73,
+    "right_knee": 0.47,
+    "right_ankle": 0.56,
+}
+FACTOR = 2.5
+
+
+def _differences(body, traj):
+    """Central differences of q (as v: the root's world velocity rotated into the pelvis
+    frame, Pinocchio's planar convention) and of v (as a), interior samples, by DoF."""
+    step = float(np.mean(np.diff(traj.time_s)))
+    np.testing.assert_allclose(np.diff(traj.time_s), step, rtol=1e-9)  # uniform samples
+    q, v, a = traj.q, traj.v, traj.a
+    pitch = np.unwrap(np.arctan2(q[:, 3], q[:, 2]))
+    inner = slice(1, -1)
+    world = (q[2:, :2] - q[:-2, :2]) / (2 * step)
+    cos, sin = np.cos(pitch[inner]), np.sin(pitch[inner])
+    v_of_q = {
+        "root_vx": cos * world[:, 0] + sin * world[:, 1],
+        "root_vy": -sin * world[:, 0] + cos * world[:, 1],
+        "root_omega": (pitch[2:] - pitch[:-2]) / (2 * step),
+    }
+    index_v = {"root_vx": 0, "root_vy": 1, "root_omega": 2}
+    for name in body.sagittal_joint_names:
+        j = body.q_index(name)
+        v_of_q[name] = (q[2:, j] - q[:-2, j]) / (2 * step)
+        index_v[name] = body.v_index(name)
+    assert set(index_v.values()) == set(range(body.model.nv))  # every degree of freedom
+    v_error = {n: np.abs(d - v[inner, index_v[n]]).max() for n, d in v_of_q.items()}
+    a_of_v = (v[2:] - v[:-2]) / (2 * step)
+    a_error = {n: np.abs(a_of_v[:, i] - a[inner, i]).max() for n, i in index_v.items()}
+    return v_error, a_error
+
+
+def test_v_and_a_agree_with_differences_for_every_dof(setup):
+    """v against central differences of q and a against those of v, every degree of
+    freedom, within 2.5 × the measured worst disagreement with Winter's own derivatives."""
+    body, _, traj = setup
+    v_error, a_error = _differences(body, traj)
+    print("worst |Δq/Δt − v|:", {k: f"{e:.4g}" for k, e in v_error.items()})
+    print("worst |Δv/Δt − a|:", {k: f"{e:.4g}" for k, e in a_error.items()})
+    assert set(v_error) == set(MEASURED_V_ERROR) == set(a_error)
+    for name, error in v_error.items():
+        assert error <= FACTOR * MEASURED_V_ERROR[name], (name, error)
+    for name, error in a_error.items():
+        assert error <= FACTOR * MEASURED_A_ERROR[name], (name, error)
+
+
+def test_left_joints_are_the_right_shifted_half_a_stride(setup):
+    """q, v and a of each left joint are the right one's :func:`shift_half_stride`. Knee
+    and ankle are differences of two shifted pitches: equal to rounding (1e-9). The hip's
+    parent, the pelvis, is averaged with its own shift, and two spline shifts by half a
+    stride are the identity only to the spline's error: measured 3.1e-4 rad, 1.1e-3 rad/s,
+    0.091 rad/s² (bounds 3 ×), against differences of 0.6 rad, 6 rad/s and 50 rad/s²
+    between the legs."""
+    body, _, traj = setup
+    tolerance = {
+        "hip": (1e-3, 3e-3, 0.3),
+        "knee": (1e-9, 1e-9, 1e-9),
+        "ankle": (1e-9, 1e-9, 1e-9),
+    }
+    for joint, bounds in tolerance.items():
+        for values, index, bound in zip(
+            (traj.q, traj.v, traj.a),
+            (body.q_index, body.v_index, body.v_index),
+            bounds,
+            strict=True,
+        ):
+            right = values[:, index(f"right_{joint}")]
+            left = values[:, index(f"left_{joint}")]
+            np.testing.assert_allclose(left, shift_half_stride(right), rtol=0, atol=bound)
+            assert np.abs(left - right).max() > 100 * bound  # the shift is not vacuous
 
 
 def test_resampled_cycle(setup):
