@@ -566,19 +566,10 @@ def build_contact_body(
 
 def _winter_trial(body: BodyModel, gait: WinterGait | None = None) -> Trial:
     """Winter's stride as a trial (:func:`humanbody.io.winter.load_winter_trial`), loaded
-    only when no trial is given. The swing leg's reference moments are Winter's right-leg
-    ones shifted by half a stride with the periodic spline, as issue 4's figures have
-    always been computed (moments are smooth; the loader shifts them linearly, which damps
-    the hip's by up to 6 N·m at a half-sample offset)."""
-    from .gait import shift_half_stride
+    only when no trial is given."""
     from .io.winter import load_winter_trial
 
-    trial = load_winter_trial(body, gait)
-    moments = dict(trial.reference_moments_Nm or {})
-    for joint in _JOINTS:
-        if f"right_{joint}" in moments:
-            moments[f"left_{joint}"] = shift_half_stride(moments[f"right_{joint}"], detrend=False)
-    return replace(trial, reference_moments_Nm=moments)
+    return load_winter_trial(body, gait)
 
 
 def _resolve_trial(body: BodyModel, trial: object, gait: object = None) -> Trial:

@@ -262,14 +262,9 @@ def test_winter_is_the_default_trial_and_gait_is_deprecated(body, stride, gait, 
     with pytest.warns(DeprecationWarning, match="trial="):
         old = evaluate_underactuated(body, stride, short_fit.params, gait=gait)
     assert dict(old.metrics) | {"wall_s": 0} == dict(short_fit.metrics) | {"wall_s": 0}
-    # The loader's trial: the same angles; the swing leg's torques differ by the half-stride
-    # shift of Winter's moments (linear in the loader, the spline of issue 4 by default).
+    # The loader's trial given explicitly is the default: every metric the same.
     given = evaluate_underactuated(body, stride, short_fit.params, trial=trial)
-    for key in ("stance_knee_angle_rmse_deg", "stance_hip_torque_rmse_Nm_per_kg"):
-        assert given.metrics[key] == short_fit.metrics[key]
-    assert given.metrics["swing_hip_torque_rmse_Nm_per_kg"] == pytest.approx(
-        short_fit.metrics["swing_hip_torque_rmse_Nm_per_kg"], abs=0.05
-    )
+    assert dict(given.metrics) | {"wall_s": 0} == dict(short_fit.metrics) | {"wall_s": 0}
     with pytest.raises(InputError, match="not both"):
         fit_underactuated(body, stride, trial=trial, gait=gait)
     with pytest.raises(InputError, match="trial must be"):

@@ -85,7 +85,7 @@ def load_winter_trial(
     Returns:
         The trial: 70 samples at 69.9 Hz, both feet's reactions, events, and Winter's
         right-leg moments (table A.5) as reference (the left leg's are his shifted by
-        half a stride).
+        half a stride, periodic spline).
     """
     gait = gait or load_winter()
     subject = subject or winter_subject()
@@ -114,7 +114,9 @@ def load_winter_trial(
     for joint, key in WINTER_MOMENT_KEYS.items():
         right = np.asarray(gait.reactions.joint_moment_Nm[key][rows], dtype=float)
         moments[f"right_{joint}"] = right
-        moments[f"left_{joint}"] = shift_half_stride(right, method="linear", detrend=False)
+        # Moments are smooth: the periodic spline shift (the reactions, which drop to zero
+        # at toe-off, are shifted linearly so that they cannot ring).
+        moments[f"left_{joint}"] = shift_half_stride(right, detrend=False)
     return Trial(
         name="winter1990",
         subject=subject,
