@@ -32,7 +32,8 @@ def main() -> None:
         rmse, r = measured[f"{joint}_moment_rmse_Nm_per_kg"], measured[f"{joint}_moment_r"]
         print(f"  {joint:<5} moment RMSE {rmse:.3f} N·m/kg, r {r:.4f}")
 
-    fit = fit_contact(body, stride, reference)
+    # Winter measured the right leg only: the left foot is the right half a stride later.
+    fit = fit_contact(body, stride, reference, left_foot="shifted_right")
     p = fit.params
     print(f"tuned contact ({fit.wall_time_s:.1f} s, {fit.n_evaluations} evaluations):")
     print(f"  K_x {p.K_x_N_per_m:.4g} N/m, K_y {p.K_y_N_per_m:.4g} N/m per point")

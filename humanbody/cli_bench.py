@@ -72,6 +72,9 @@ __all__ = [
     "run_trial_benchmark",
 ]
 
+#: Winter measured the right leg only: his stride's left foot is the right half a stride later.
+WINTER_LEFT = "shifted_right"
+
 #: Issue 6's targets (and issue 11's, ``trial_*``): ratios (≤) and wall times [µs] (≤).
 TARGETS = {
     "step_vs_mujoco_step": 1.0,
@@ -488,7 +491,7 @@ def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dic
     stride = winter_stride_trajectory(body, gait)
     start = time.perf_counter()
     try:
-        fit = fit_contact(body, stride, winter_reference(gait, stride))
+        fit = fit_contact(body, stride, winter_reference(gait, stride), left_foot=WINTER_LEFT)
     except HumanbodyError as error:
         notes.append(f"contact tuning failed, inverse dynamics not measured: {error}")
         return {}, {}
@@ -501,12 +504,14 @@ def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dic
     def stride_id() -> float:
         start = time.perf_counter()
         for _ in range(settings.id_calls):
-            inverse_dynamics(body, stride, fit.params, sole_offsets_m=fit.sole_offsets_m)
+            inverse_dynamics(
+                body, stride, fit.params, sole_offsets_m=fit.sole_offsets_m, left_foot=WINTER_LEFT
+            )
         return 1e6 * (time.perf_counter() - start) / settings.id_calls
 
     def tuning() -> float:
         start = time.perf_counter()
-        fit_contact(body, stride, winter_reference(gait, stride))
+        fit_contact(body, stride, winter_reference(gait, stride), left_foot=WINTER_LEFT)
         return 1e6 * (time.perf_counter() - start)
 
     return {"inverse_dynamics_stride": stride_id, "contact_tuning": tuning}, once

@@ -147,7 +147,7 @@ def _contact(args, body, trajectory, trial, config, contact_source):
         except ImportError as error:
             raise InputError(f"--contact fitted needs humanbody.fit: {error}") from error
         reference = winter_reference(load_winter(), trajectory)
-        tuned = fit_contact(body, trajectory, reference, friction=False)
+        tuned = fit_contact(body, trajectory, reference, friction=False, left_foot="shifted_right")
     p = tuned.params
     contact = ContactParams(
         p.K_x_N_per_m,

@@ -687,7 +687,7 @@ def fit_contact(
     n_starts: int = 3,
     seed: int = 0,
     max_evaluations: int = 300,
-    left_foot: str = "shifted_right",
+    left_foot: str = "model",
     kinematics: StrideKinematics | None = None,
     initial_offsets_m: np.ndarray | None = None,
     vertical_exponent: float = 1.0,
@@ -861,9 +861,7 @@ def fit_tradeoff(
     """
     if len(weights) < 1:
         raise InputError("weights must hold at least one moment weight")
-    kin = compute_stride_kinematics(
-        body, trajectory, left_foot=options.pop("left_foot", "shifted_right")
-    )
+    kin = compute_stride_kinematics(body, trajectory, left_foot=options.pop("left_foot", "model"))
     fits: list[ContactFit] = []
     for w in weights:
         previous = fits[-1].sole_offsets_m if fits else None

@@ -36,7 +36,8 @@ Two choices beyond the paper, both about the stride being one of a periodic walk
   62 mm in x (pelvic list and rotation, skin motion). The model's left foot therefore
   slides about 10 cm forwards during its stance and its heel sinks 16 mm lower than the
   right heel ever goes, just after its heel contact: a stiff contact turns that into
-  kilonewtons. By default (``left_foot="shifted_right"``) the contact law of the left
+  kilonewtons. With ``left_foot="shifted_right"`` (what Winter's stride is analysed with;
+  the default ``"model"`` is for trials whose left foot was measured) the contact law of the left
   foot is evaluated on the right foot's motion shifted by half a stride (bilateral
   symmetry applied to the foot itself) and its forces act on the model's left foot at
   the same points of the foot; lever arms about the left joints are unchanged by that
@@ -451,7 +452,7 @@ def compute_stride_kinematics(
     body: BodyModel,
     trajectory: Trajectory,
     *,
-    left_foot: str = "shifted_right",
+    left_foot: str = "model",
     periodic: bool | None = None,
 ) -> StrideKinematics:
     """Forward kinematics (compiled, the planar chain) and RNEA (batched) over a trajectory.
@@ -462,7 +463,8 @@ def compute_stride_kinematics(
         body: A planar model.
         trajectory: The motion; ``left_foot="shifted_right"`` and ``periodic=True`` need
             one cycle, heel contact to heel contact (cycle 0 → 100 %).
-        left_foot: ``"shifted_right"`` (default) or ``"model"``.
+        left_foot: ``"model"`` (default: the model's own left foot) or
+            ``"shifted_right"`` (Winter's stride: the right foot half a stride later).
         periodic: Run the contact over a warm-up stride first; default: when the
             trajectory spans one cycle.
 
@@ -665,7 +667,7 @@ def inverse_dynamics(
     *,
     sole_offsets_m: np.ndarray | None = None,
     measured_grf: Trial | Mapping[str, FootReaction] | None = None,
-    left_foot: str = "shifted_right",
+    left_foot: str = "model",
     periodic: bool | None = None,
 ) -> InverseDynamicsResult:
     """Joint torques and root residual of a motion, with ground reactions on both feet.
@@ -679,7 +681,7 @@ def inverse_dynamics(
         measured_grf: A trial (its measured reactions) or a mapping ``"right"``/``"left"`` →
             :class:`~humanbody.trial.FootReaction`: apply the measured reactions
             (:func:`compute_measured_reactions`) instead of a contact model.
-        left_foot: ``"shifted_right"`` (default) or ``"model"`` (module docstring).
+        left_foot: ``"model"`` (default) or ``"shifted_right"`` (module docstring).
         periodic: Warm-up stride for the contact anchors; default when the trajectory
             spans one cycle.
 

@@ -292,7 +292,9 @@ def predict_with_winter_contact(trial: Trial, *, body: BodyModel | None = None) 
     subject = winter_subject()
     winter_body = load_model(subject)
     stride = winter_stride_trajectory(winter_body, gait)
-    winter = fit_contact(winter_body, stride, winter_reference(gait, stride))
+    winter = fit_contact(
+        winter_body, stride, winter_reference(gait, stride), left_foot="shifted_right"
+    )
     scaled = scale_contact_to_body_weight(winter.params, subject.body_mass_kg, trial.body_mass_kg)
     floor = float(trial.notes.get("floor_height_m", 0.0))
     _, as_tuned = predict_trial_reactions(trial, scaled, winter.sole_offsets_m, body=body)

@@ -3,6 +3,8 @@ exact inner solver, a synthetic round trip, and what it reaches on Winter's stri
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pytest
 from scipy.optimize import nnls
@@ -10,12 +12,24 @@ from scipy.optimize import nnls
 from humanbody.compare import GaitReference, winter_reference
 from humanbody.contact import DEFAULT_REFERENCE_DEPTH_M, ContactParams
 from humanbody.exceptions import InputError
-from humanbody.fit import _nonnegative_costs, _Problem, fit_contact, fit_tradeoff
+from humanbody.fit import _nonnegative_costs, _Problem
+from humanbody.fit import fit_contact as _fit_contact
+from humanbody.fit import fit_tradeoff as _fit_tradeoff
 from humanbody.gait import load_winter
-from humanbody.inverse import compute_stride_kinematics, inverse_dynamics
+from humanbody.inverse import compute_stride_kinematics as _compute_stride_kinematics
+from humanbody.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.model import load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import winter_stride_trajectory
+
+# Winter measured the right leg only: on his stride the left foot's contact is the right
+# foot's half a stride later (the library's default, left_foot="model", is for trials
+# whose left foot was measured).
+inverse_dynamics = partial(_inverse_dynamics, left_foot="shifted_right")
+compute_stride_kinematics = partial(_compute_stride_kinematics, left_foot="shifted_right")
+fit_contact = partial(_fit_contact, left_foot="shifted_right")
+fit_tradeoff = partial(_fit_tradeoff, left_foot="shifted_right")
+
 
 JOINTS = ("ankle", "knee", "hip")
 

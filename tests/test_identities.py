@@ -8,15 +8,25 @@ perturbed 20 times (seeded): joint angles by ~3°, velocities by ~0.3, accelerat
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from humanbody.contact import ContactParams, point_forces_to_joint_forces
-from humanbody.inverse import compute_stride_kinematics, inverse_dynamics
+from humanbody.inverse import compute_stride_kinematics as _compute_stride_kinematics
+from humanbody.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.model import GRAVITY_M_S2, load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import Trajectory, winter_stride_trajectory
+
+# Winter measured the right leg only: on his stride the left foot's contact is the right
+# foot's half a stride later (the library's default, left_foot="model", is for trials
+# whose left foot was measured).
+inverse_dynamics = partial(_inverse_dynamics, left_foot="shifted_right")
+compute_stride_kinematics = partial(_compute_stride_kinematics, left_foot="shifted_right")
+
 
 N_STRIDES = 20
 CONTACT = ContactParams(5.0e3, 2.0e4, 150.0, 80.0, friction_coefficient=0.4)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import json
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -15,11 +16,20 @@ from humanbody.compare import MOMENT_KEYS, compute_metrics, winter_reference
 from humanbody.contact import ContactParams, point_forces_to_joint_forces
 from humanbody.exceptions import InputError
 from humanbody.gait import load_winter, shift_half_stride
-from humanbody.inverse import JOINT_NAMES, compute_stride_kinematics, inverse_dynamics
+from humanbody.inverse import JOINT_NAMES
+from humanbody.inverse import compute_stride_kinematics as _compute_stride_kinematics
+from humanbody.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.io.winter import load_winter_trial
 from humanbody.model import GRAVITY_M_S2, load_model
 from humanbody.subjects import winter_subject
 from humanbody.trajectory import resample_trajectory, winter_stride_trajectory
+
+# Winter measured the right leg only: on his stride the left foot's contact is the right
+# foot's half a stride later (the library's default, left_foot="model", is for trials
+# whose left foot was measured).
+inverse_dynamics = partial(_inverse_dynamics, left_foot="shifted_right")
+compute_stride_kinematics = partial(_compute_stride_kinematics, left_foot="shifted_right")
+
 
 # A stiff-enough contact that every foot carries load over its stance (values of the order
 # of the tuned ones; the identities below hold for any constants).
