@@ -241,8 +241,16 @@ def test_tune_and_inverse_cli(tmp_path, capsys):
     assert main(["tune", "--json", "--plots", str(tmp_path)]) == 0
     first = capsys.readouterr().out
     document = json.loads(first)
-    for key in ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m"):
-        assert document["params"][key] > 0.0 or key.startswith("D_")
+    params = document["params"]
+    assert params["K_x_N_per_m"] > 0.0 and params["K_y_N_per_m"] > 0.0
+    assert params["D_x_Ns_per_m"] >= 0.0 and params["D_y_Ns_per_m"] >= 0.0
+    # docs/inverse.md's tuned contact (K_y 18 312 N/m, D_x 171 N·s/m); 5 %: the geometry
+    # search's grid may land a neighbouring cell on another platform's rounding.
+    assert params["K_y_N_per_m"] == pytest.approx(18_312.0, rel=0.05)
+    assert params["D_x_Ns_per_m"] == pytest.approx(171.4, rel=0.05)
+    ContactParams(
+        *(params[k] for k in ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m"))
+    )
     assert "sole_0_heel_offset_y_m" in document["params"]
     expected = {
         "grf_vertical_rmse_bw",
