@@ -784,14 +784,30 @@ def load_csv_columns(
     name = str(path)
     source = Path(path) if isinstance(path, str | os.PathLike) else path
     try:
-        content = source.read_text(encoding="utf-8")
+        # utf-8-sig: a byte-order mark (as spreadsheet programs write) is dropped, not read
+        # into the first column's name.
+        content = source.read_text(encoding="utf-8-sig")
     except OSError as error:
         raise DataError(f"{name}: cannot read the file ({error})") from error
+    except UnicodeDecodeError as error:
+        raise DataError(f"{name}: not UTF-8 text ({error.reason} at byte {error.start})") from None
     rows = list(csv.reader(io.StringIO(content)))
     if not rows:
         raise DataError(f"{name}: the file is empty; expected a header row")
     header = [cell.strip() for cell in rows[0]]
+    if len(header) == 1 and ";" in header[0]:
+        raise DataError(
+            f"{name}: the header is one cell with ';' in it: the file is separated by"
+            " semicolons (a spreadsheet's export with decimal commas?); save it with commas"
+            " between columns and points for decimals"
+        )
     data = [row for row in rows[1:] if any(cell.strip() for cell in row)]
+    for line, row in enumerate(data, start=2):
+        if len(row) > len(header):
+            raise DataError(
+                f"{name}: line {line} has {len(row)} cells, the header {len(header)}: a decimal"
+                " comma (1,5 for 1.5) splits a number in two; use points for decimals"
+            )
     wanted = [*numeric, *text]
     missing = [col for col in wanted if col not in header]
     if missing:
@@ -944,6 +960,65 @@ def _read_events(tables: Sequence[_Table]) -> GaitEvents:
         raise DataError(f"{reference_name}: column 'event': {error}") from error
 
 
+#: Peak vertical ground reaction of walking, in body weights: 1.0–1.5 (Winter's 1.10).
+#: Outside 0.8–2.0 the forces are in another unit (kgf gives 0.11) or the axes swapped
+#: (the horizontal reaction peaks near 0.2).
+_VERTICAL_PEAK_BW = (0.8, 2.0)
+#: A segment's centre of mass lies on the line of its two markers, between them: within
+#: 4 cm of the line (the markers sit on the skin, a few cm lateral of the bone) and 10–70 %
+#: of the way. A column of another segment is tens of centimetres off.
+_COM_OFF_LINE_M = 0.04
+_COM_ALONG = (0.1, 0.7)
+#: A segment's angle (A.3 θ) and the direction of its marker line agree to within 10°:
+#: Winter's A.3 angles are those lines' own (the foot's runs MT5 → ankle).
+_ANGLE_TOLERANCE_RAD = np.radians(10.0)
+_SEGMENT_MARKERS = {"thigh": ("hip", "knee"), "leg": ("knee", "ankle"), "foot": ("ankle", "mt5")}
+
+
+def _check_ground_reaction(name: str, grf: np.ndarray) -> None:
+    weight = WINTER_BODY_MASS_KG * 9.81
+    peak = float(np.max(grf[:, 1])) / weight
+    low, high = _VERTICAL_PEAK_BW
+    if not low <= peak <= high:
+        raise DataError(
+            f"{name}: the vertical ground reaction (column 'foot_ground_RY_N') peaks at"
+            f" {peak:.3g} body weights ({WINTER_BODY_MASS_KG} kg); walking gives 1.0–1.5."
+            " Forces in kgf, or the horizontal and vertical columns swapped?"
+        )
+
+
+def _check_segments(table: _Table, columns: Mapping[str, Sequence[str]], markers) -> None:
+    """Each segment's centre of mass on its marker line and its angle along it."""
+    for segment, (proximal, distal) in _SEGMENT_MARKERS.items():
+        cols = columns[segment]
+        com = table.xy(cols[3], cols[6])
+        a, b = markers[proximal], markers[distal]
+        line = b - a
+        length = np.linalg.norm(line, axis=1)
+        along = np.sum((com - a) * line, axis=1) / length**2
+        off = np.abs(line[:, 0] * (com - a)[:, 1] - line[:, 1] * (com - a)[:, 0]) / length
+        fraction, distance = float(np.median(along)), float(np.median(off))
+        if distance > _COM_OFF_LINE_M or not _COM_ALONG[0] <= fraction <= _COM_ALONG[1]:
+            raise DataError(
+                f"{table.name}: the {segment}'s centre of mass (columns {cols[3]!r},"
+                f" {cols[6]!r}) is not on the {proximal} → {distal} marker line (median"
+                f" {distance * 100:.1f} cm off it, {fraction * 100:.0f} % along it; expected"
+                f" ≤ {_COM_OFF_LINE_M * 100:g} cm, 10–70 %): columns of another segment?"
+            )
+        # θ is counter-clockwise from +x of the distal → proximal line (a vertical segment
+        # is 90°), except the foot's, which runs MT5 → ankle.
+        direction = a - b
+        angle = np.arctan2(direction[:, 1], direction[:, 0])
+        error = np.angle(np.exp(1j * (table.si[cols[0]] - angle)))
+        worst = float(np.median(np.abs(error)))
+        if worst > _ANGLE_TOLERANCE_RAD:
+            raise DataError(
+                f"{table.name}: the {segment}'s angle (column {cols[0]!r}) differs by"
+                f" {np.degrees(worst):.0f}° (median) from its {distal} → {proximal} marker line;"
+                " expected ≤ 10°: columns of another segment, or another angle convention?"
+            )
+
+
 def load_winter(directory: str | os.PathLike[str] | Traversable | None = None) -> WinterGait:
     """Load Winter's (1990) Appendix A tables A.1-A.6 and the MT5/toe markers.
 
@@ -1060,7 +1135,9 @@ def load_winter(directory: str | os.PathLike[str] | Traversable | None = None) -
         markers[m] = smoothed.xy(f"{prefix}_x_m", f"{prefix}_y_m")
 
     grf = reactions_table.xy("foot_ground_RX_N", "foot_ground_RY_N")
+    _check_ground_reaction(reactions_table.name, grf)
     cop = np.where(grf[:, 1] != 0.0, reactions_table.si["ground_CofP_X_m"], np.nan)
+    _check_segments(segments_table, segment_columns, markers)
 
     frame = np.arange(1, WINTER_N_FRAMES + 1)
     return WinterGait(
