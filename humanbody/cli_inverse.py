@@ -23,6 +23,7 @@ import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from .cli_args import bounded_int
 from .exceptions import InputError
 from .io.tables import INVERSE_CSV_COLUMNS, write_inverse_csv
 
@@ -194,9 +195,17 @@ def add_tune_arguments(parser: argparse.ArgumentParser) -> None:
         "--y-offsets-only", action="store_true", help="fit the sole depths only (no x offsets)"
     )
     parser.add_argument(
-        "--starts", type=_positive_int, default=3, help="starts of the search (default 3)"
+        "--starts",
+        type=bounded_int(1, 50, "each start is a full geometry search, ~0.2 s"),
+        default=3,
+        help="starts of the search (default 3)",
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    parser.add_argument(
+        "--seed",
+        type=bounded_int(0, 2**32 - 1, "numpy's seeds are non-negative"),
+        default=0,
+        help="seed of the random starts (default 0)",
+    )
     parser.add_argument(
         "--tradeoff",
         type=_weights,

@@ -32,6 +32,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
+from .cli_args import bounded_float, bounded_int
 from .exceptions import InputError
 
 __all__ = ["SimulationRun", "add_arguments", "compute_simulation", "main", "run"]
@@ -79,7 +80,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the whole stride (0-100 %%, both feet in contact, every joint step-actuated;"
         " beyond the paper)",
     )
-    parser.add_argument("--dt-s", type=float, default=5e-4, help="integration step [s]")
+    parser.add_argument(
+        "--dt-s",
+        type=bounded_float(
+            1e-5,
+            5e-3,
+            "s",
+            "semi-implicit Euler diverges above 2 ms on the tuned contact (docs/forward.md);"
+            " below 1e-5 s a fit's thousands of rollouts take hours",
+        ),
+        default=5e-4,
+        help="integration step [s] (default 5e-4)",
+    )
     parser.add_argument(
         "--integrator", choices=INTEGRATORS, default="semi-implicit-euler", help="integrator"
     )
@@ -92,19 +104,30 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " and sole offsets, tuned on the same walk (default: fitted for Winter's stride,"
         " nominal for a trial)",
     )
-    parser.add_argument("--levels", type=int, default=None, help="step levels per joint")
     parser.add_argument(
-        "--starts", type=int, default=None, help="starts of the fit (default 3; stride 1)"
+        "--levels",
+        type=bounded_int(1, 50, "one torque level per 1/levels of the window; 8 fit it"),
+        default=None,
+        help="step levels per joint",
+    )
+    parser.add_argument(
+        "--starts",
+        type=bounded_int(1, 20, "each start is a full least-squares fit, ~10 s"),
+        default=None,
+        help="starts of the fit (default 3; stride 1)",
     )
     parser.add_argument(
         "--max-iterations",
-        type=int,
+        type=bounded_int(1, 500, "single support converges within 50"),
         default=None,
         help="residual evaluations per start, at most (default 50, where single support"
         " converges; stride 10)",
     )
     parser.add_argument(
-        "--workers", type=int, default=None, help="processes for the Jacobian (default 2)"
+        "--workers",
+        type=bounded_int(1, 64, "processes for the Jacobian's rollouts"),
+        default=None,
+        help="processes for the Jacobian (default 2)",
     )
     parser.add_argument(
         "--plots", metavar="DIR", default=None, help="write figures 5 and 6 (PNG) into DIR"

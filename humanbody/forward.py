@@ -1084,6 +1084,37 @@ def _run_semi_implicit_euler(run: _Run, q: np.ndarray, v: np.ndarray):
     return records, time.perf_counter() - start
 
 
+#: The most steps :func:`simulate` takes unless told otherwise: 2·10⁷ steps are about
+#: 2–3 minutes of a planar model with contact (10⁴ s of walking at dt = 0.5 ms).
+MAX_STEPS = 20_000_000
+#: The largest record :func:`simulate` keeps unless told otherwise [bytes]: 2 GiB, a
+#: tenth of this project's machines' memory.
+MAX_RECORD_BYTES = 2 * 1024**3
+
+
+def _check_budget(
+    steps: int, record_every: int, model, n_points: int, max_steps: int, max_bytes: float
+) -> None:
+    """Refuse, before the first step, a run that would take too long or too much memory."""
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int | np.integer):
+        raise InputError(f"max_steps must be an integer, got {max_steps!r}")
+    if steps > max_steps:
+        raise InputError(
+            f"duration_s/dt_s asks for {steps:,} steps, more than max_steps={max_steps:,}"
+            " (about 7 µs each): shorten the duration, enlarge dt_s, or raise max_steps"
+        )
+    records = steps // record_every + 2
+    # time, q, v, a, tau and the contact forces, float64, plus Python's per-record tuple.
+    per_record = 8 * (1 + model.nq + 3 * model.nv + 2 * n_points) + 200
+    estimate = records * per_record
+    if estimate > float(max_bytes):
+        raise InputError(
+            f"the record of {records:,} samples would take about {estimate / 1024**3:.1f} GiB,"
+            f" more than max_memory_bytes={float(max_bytes) / 1024**3:.1f} GiB: keep every"
+            " n-th step (record_every), or shorten the run"
+        )
+
+
 def simulate(
     body_model: BodyModel,
     q0: np.ndarray,
@@ -1094,6 +1125,8 @@ def simulate(
     drives: Mapping[str, PassiveJoint | JointDrive | Actuation] | None = None,
     integrator: str = "semi-implicit-euler",
     record_every: int = 1,
+    max_steps: int = MAX_STEPS,
+    max_memory_bytes: float = MAX_RECORD_BYTES,
 ) -> SimulationResult:
     """Integrate the body's forward dynamics with a fixed step.
 
@@ -1113,6 +1146,10 @@ def simulate(
             joints only: the root is never actuated.
         integrator: One of :data:`INTEGRATORS`.
         record_every: Keep every n-th step (including step 0), >= 1.
+        max_steps: Refuse more steps than this (:data:`MAX_STEPS`): a bound on the run time
+            (about 7 µs a step), checked before the first step.
+        max_memory_bytes: Refuse a record estimated larger than this
+            (:data:`MAX_RECORD_BYTES`); ``record_every`` thins it.
 
     Returns:
         The sampled trajectory with timings.
@@ -1140,6 +1177,7 @@ def simulate(
     passive, actuated, springs = _compile_drives(body_model, drives)
 
     steps = max(1, math.ceil(duration_s / dt_s - 1e-9))
+    _check_budget(steps, record_every, model, geometry.n_points, max_steps, max_memory_bytes)
     hint = {
         "names": _velocity_names(model),
         "args": (body_model, q.copy(), contact, geometry, springs),

@@ -1083,7 +1083,10 @@ class _Shooting:
         params = self.params_from(np.asarray(x_scaled) * self.scale)
         try:
             return self.residual_of(self.simulate(params, steps), steps)
-        except SimulationError:
+        except SimulationError as error:
+            # Kept for the fit's own error: the simulation's message says which joint ran
+            # away when, and which step size would do.
+            self.last_divergence = str(error)
             return np.full(self.n_residuals(steps), _FAILED_RESIDUAL)
 
     # batched rollouts
@@ -1693,7 +1696,11 @@ def fit_underactuated(
         evaluator.close()
     failed = np.full(problem.n_residuals(), _FAILED_RESIDUAL)
     if best_x is None or best_cost >= 0.5 * float(failed @ failed):
-        raise FitError("every start of the underactuated fit diverged")
+        detail = getattr(problem, "last_divergence", None)
+        raise FitError(
+            "every start of the underactuated fit diverged"
+            + (f"; the last simulation: {detail}" if detail else "")
+        )
     params = problem.params_from(best_x * problem.scale)
     return _result(
         problem,

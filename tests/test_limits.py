@@ -1,0 +1,68 @@
+"""Limits: runs that would take hours or more memory than the machine has are refused
+before they start, with the reason; a diverging fit says why and what step would do."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from humanbody.cli import main
+from humanbody.exceptions import InputError
+from humanbody.forward import MAX_STEPS, simulate
+from humanbody.model import load_model
+from humanbody.subjects import winter_subject
+
+
+@pytest.fixture(scope="module")
+def body():
+    return load_model(winter_subject())
+
+
+def test_too_many_steps_are_refused_before_the_first(body):
+    with pytest.raises(InputError, match=r"100,000,000 steps, more than max_steps"):
+        simulate(body, body.neutral(), np.zeros(body.model.nv), 1e4, 1e-4)
+    assert MAX_STEPS < 100_000_000
+
+
+def test_a_record_larger_than_memory_is_refused(body):
+    """5000 s at 0.5 ms: 10⁷ records of ~600 bytes, about 6 GiB; thinned 10×, accepted
+    (the refusal is about the record, not the steps)."""
+    with pytest.raises(InputError, match=r"5\.\d GiB.*record_every"):
+        simulate(body, body.neutral(), np.zeros(body.model.nv), 5000.0, 5e-4)
+    with pytest.raises(InputError, match="max_memory_bytes"):
+        simulate(body, body.neutral(), np.zeros(body.model.nv), 1.0, 5e-4, max_memory_bytes=1e3)
+
+
+def test_a_short_run_is_not_refused(body):
+    result = simulate(body, body.neutral(), np.zeros(body.model.nv), 0.01, 5e-4)
+    assert result.steps == 20
+
+
+@pytest.mark.parametrize(
+    ("argv", "words"),
+    [
+        (["tune", "--seed", "-1"], "non-negative"),
+        (["tune", "--starts", "1000000000000"], "from 1 to 50"),
+        (["simulate", "--dt-s", "1e-7"], "take hours"),
+        (["simulate", "--dt-s", "0.1"], "diverges above 2 ms"),
+        (["simulate", "--starts", "0"], "from 1 to 20"),
+        (["simulate", "--max-iterations", "100000"], "converges within 50"),
+    ],
+)
+def test_cli_refuses_out_of_range_numbers_at_once(argv, words, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+    assert stop.value.code == 2
+    assert words in capsys.readouterr().err
+
+
+def test_a_diverging_fit_carries_the_step_advice(capsys):
+    """Nominal contact (K = 5e4 N/m) at dt = 5 ms diverges in the first steps: the fit's
+    error names the joint and the step size that would be stable."""
+    code = main(
+        ["simulate", "--dt-s", "5e-3", "--contact", "nominal", "--starts", "1",
+         "--max-iterations", "2"]
+    )  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "diverged" in err and "try dt_s ≤" in err
