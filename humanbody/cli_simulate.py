@@ -43,10 +43,13 @@ _BSIP_CHOICES = ("dumas2007", "winter1990", "model")
 STRIDE_FRICTION = 0.8
 
 
+#: :data:`humanbody.forward.INTEGRATORS`, repeated so that building the parser imports
+#: no dynamics (a test keeps the two equal).
+INTEGRATORS = ("semi-implicit-euler", "rk4")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the options of ``humanbody simulate`` to a parser."""
-    from .forward import INTEGRATORS
-
     parser.description = (
         "Fit the underactuated model (stance knee and ankle passive, the other joints step"
         " torques, a trunk PD on the stance hip) to Winter's single support (12-50 % of the"

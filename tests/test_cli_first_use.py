@@ -63,20 +63,7 @@ def test_top_level_help_and_version_load_no_heavy_library(argv):
 
 @pytest.mark.parametrize(
     "command",
-    [
-        pytest.param(
-            c,
-            marks=pytest.mark.xfail(
-                strict=True,
-                reason="cli_simulate.add_arguments imports humanbody.forward (for INTEGRATORS)"
-                " when the parser is built: repeat the choices there, as cli_replay does"
-                " for its BSIP choices, then remove this mark",
-            ),
-        )
-        if c == "simulate"
-        else c
-        for c in COMMANDS
-    ],
+    COMMANDS,
 )
 def test_command_help_loads_no_heavy_library(command):
     assert _loaded_after(_help_of([command, "--help"])) == []
@@ -224,3 +211,9 @@ def test_api_argument_names_stay_out_of_the_cli_messages(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "--csv" in err and "--force" in err and "overwrite=" not in err
     assert csv.read_text() == "mine"
+
+
+def test_simulate_offers_the_integrators_the_dynamics_have():
+    from humanbody import cli_simulate, forward
+
+    assert cli_simulate.INTEGRATORS == forward.INTEGRATORS
