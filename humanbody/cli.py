@@ -254,6 +254,17 @@ class _Terminated(BaseException):
     ``finally`` and clean-up runs (no partial output is left) before the exit with 143."""
 
 
+class _Interrupted(KeyboardInterrupt):
+    """Ctrl-C. A subclass, so that every ``except KeyboardInterrupt`` still sees it while
+    CPython does not take it for an uncaught KeyboardInterrupt: when one passes through
+    code that an extension runs with ``PyRun_*``, CPython 3.11 marks it as unhandled and
+    ends the process by SIGINT after ``main`` has caught it and returned 130."""
+
+
+def _on_sigint(signum, frame) -> None:
+    raise _Interrupted
+
+
 def _on_sigterm(signum, frame) -> None:
     if os.getpid() != _MAIN_PID[0]:  # a forked worker: die as it would have
         signal.signal(signal.SIGTERM, signal.SIG_DFL)
@@ -276,6 +287,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if handling:
         _MAIN_PID[0] = os.getpid()
         previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        previous_int = signal.getsignal(signal.SIGINT)
+        if previous_int is signal.default_int_handler:  # not when SIGINT is ignored
+            signal.signal(signal.SIGINT, _on_sigint)
     try:
         return int(func(args) or 0)
     except HumanbodyError as error:
@@ -296,6 +310,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if handling:
             signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+            if previous_int is signal.default_int_handler:
+                signal.signal(signal.SIGINT, previous_int)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -447,8 +447,9 @@ def _write_both(path: Path, text: str, mesh: Path) -> None:
             with contextlib.suppress(OSError):
                 folder.rmdir()
         if isinstance(error, OSError):
-            where = error.filename or path
-            raise InputError(f"cannot write {str(where)!r}: {error.strerror}") from None
+            where = Path(error.filename or path)
+            of = "" if where == path else f" (for {str(path)!r})"
+            raise InputError(f"cannot write {str(where)!r}{of}: {error.strerror}") from None
         raise
 
 

@@ -161,9 +161,12 @@ def staged_folder(
             the path (as it would be in ``out``) and the system's reason.
     """
     out = check_folder_target(out, force, option)
-    parent = out.parent.resolve()
+    target = out.resolve()  # "." or "x/.." have no name of their own
+    parent = target.parent
+    if target == parent:
+        raise InputError(f"{option} {str(out)!r} is the root folder; choose another")
     try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=parent))
+        staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.partial-", dir=parent))
     except OSError as error:
         raise InputError(
             f"{option} {str(out)!r} cannot be created in {str(parent)!r}: {_reason(error)}"
@@ -175,7 +178,7 @@ def staged_folder(
         os.umask(umask)
         staging.chmod(0o777 & ~umask)
         with _signals_deferred():
-            _swap(staging, out)
+            _swap(staging, target)
     except OSError as error:
         where = error.filename or out
         where = _named_for_target(str(where), staging, out)
