@@ -2,8 +2,8 @@
 
 Exit codes: 0 success, 1 an error reported to the user (bad value, missing file, failed
 fit, a file that cannot be written), 2 bad usage (argparse), 130 interrupted by Ctrl-C
-(SIGINT), 143 stopped by SIGTERM. A user's mistake prints one line on stderr, never a
-traceback.
+(SIGINT), 143 stopped by SIGTERM, 141 standard output closed early (``| head``). A
+user's mistake prints one line on stderr, never a traceback.
 
 Building the parser imports none of the numerical modules: only the sub-command being run
 has its options added (from its module), so ``humanbody --help`` and ``--version`` answer
@@ -13,6 +13,7 @@ at once, and a command imports Pinocchio, SciPy, matplotlib or meshcat only when
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import signal
 import sys
@@ -23,7 +24,14 @@ from pathlib import Path
 
 from .exceptions import HumanbodyError, InputError
 
-__all__ = ["EXIT_BAD_USAGE", "EXIT_ERROR", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "main"]
+__all__ = [
+    "EXIT_BAD_USAGE",
+    "EXIT_BROKEN_PIPE",
+    "EXIT_ERROR",
+    "EXIT_INTERRUPTED",
+    "EXIT_TERMINATED",
+    "main",
+]
 
 #: An error reported on one line.
 EXIT_ERROR = 1
@@ -33,6 +41,8 @@ EXIT_BAD_USAGE = 2
 EXIT_INTERRUPTED = 130
 #: Stopped by SIGTERM (128 + SIGTERM).
 EXIT_TERMINATED = 143
+#: Standard output closed before the command finished writing (128 + SIGPIPE).
+EXIT_BROKEN_PIPE = 141
 
 Command = Callable[[argparse.Namespace], int]
 
@@ -102,10 +112,30 @@ def _add_urdf_arguments(parser: argparse.ArgumentParser) -> None:
         help="robot name in the URDF (default: from the sex, mass and stature, e.g."
         " female_56p7kg_1p56m)",
     )
+    parser.add_argument(
+        "--implausible",
+        action="store_true",
+        help="accept a body outside the plausible ranges (10-300 kg, BMI 12-60 kg/m²)",
+    )
     parser.add_argument("--out", default="humanbody.urdf", help="output file (.urdf)")
     parser.add_argument(
         "--force", action="store_true", help="replace an existing file (and its mesh)"
     )
+
+
+def _with_flags(message: str, args: argparse.Namespace) -> str:
+    """A subject's error with the options that gave the values named in front, and the
+    override named as the option it is."""
+    flags = [
+        f"{flag} {value:g}"
+        for flag, key, value in (
+            ("--mass-kg", "body_mass_kg", args.mass_kg),
+            ("--height-m", "height_m", args.height_m),
+        )
+        if key in message
+    ]
+    message = message.replace("pass check_plausible=False", "pass --implausible")
+    return f"{', '.join(flags)}: {message}" if flags else message
 
 
 def _run_urdf(args: argparse.Namespace) -> int:
@@ -120,13 +150,17 @@ def _run_urdf(args: argparse.Namespace) -> int:
     if args.winter:
         subject = winter_subject()
     else:
-        subject = Subject(
-            sex=args.sex,
-            body_mass_kg=args.mass_kg,
-            height_m=args.height_m,
-            name=args.name
-            or f"{args.sex}_{args.mass_kg:g}kg_{args.height_m:g}m".replace(".", "p"),
-        )
+        try:
+            subject = Subject(
+                sex=args.sex,
+                body_mass_kg=args.mass_kg,
+                height_m=args.height_m,
+                name=args.name
+                or f"{args.sex}_{args.mass_kg:g}kg_{args.height_m:g}m".replace(".", "p"),
+                check_plausible=not args.implausible,
+            )
+        except InputError as error:
+            raise InputError(_with_flags(str(error), args)) from None
     path = write_urdf(args.out, subject, upper_body=args.upper_body, overwrite=args.force)
     body = load_model(path)
     segments = compute_body_segments(subject, upper_body=args.upper_body)
@@ -296,6 +330,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         message = " ".join(str(error).split())
         print(f"humanbody {args.command}: error: {message}", file=sys.stderr)
         return EXIT_ERROR
+    except BrokenPipeError:  # stdout closed early (``| head``): stop quietly, as cat does
+        with contextlib.suppress(OSError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
     except OSError as error:  # a file system fault that no check above caught
         where = f" ({error.filename})" if error.filename else ""
         reason = error.strerror or str(error)

@@ -217,3 +217,32 @@ def test_simulate_offers_the_integrators_the_dynamics_have():
     from humanbody import cli_simulate, forward
 
     assert cli_simulate.INTEGRATORS == forward.INTEGRATORS
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--mass-kg", "-1"], ["--mass-kg -1:", "body_mass_kg"]),
+        (["--height-m", "9"], ["--height-m 9:", "height_m"]),
+        (["--mass-kg", "500", "--height-m", "0.5"], ["BMI", "pass --implausible"]),
+    ],
+)
+def test_urdf_subject_errors_name_the_flags(tmp_path, capsys, args, words):
+    from humanbody.cli import main
+
+    assert main(["urdf", *args, "--out", str(tmp_path / "x.urdf")]) == 1
+    err = capsys.readouterr().err
+    assert len(err.splitlines()) == 1 and all(w in err for w in words), err
+    assert "check_plausible" not in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_urdf_implausible_override(tmp_path, capsys):
+    from humanbody.cli import main
+
+    out = tmp_path / "x.urdf"
+    assert (
+        main(["urdf", "--mass-kg", "500", "--height-m", "0.5", "--implausible", "--out", str(out)])
+        == 0
+    )
+    assert out.is_file() and "500 kg" in capsys.readouterr().out
