@@ -17,6 +17,7 @@ time appears only with ``--timing``).
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import math
 import sys
@@ -43,6 +44,15 @@ __all__ = [
 CSV_COLUMNS = INVERSE_CSV_COLUMNS
 _SIGNIFICANT = 6
 _PARAM_KEYS = ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")
+_OPTIONAL_PARAM_KEYS = (
+    "ground_height_m",
+    "friction_coefficient",
+    "vertical_exponent",
+    "reference_depth_m",
+)
+#: A fitted sole point stays within the fit's search region, a few cm around the sole;
+#: 15 cm is more than half a foot.
+_MAX_SOLE_OFFSET_M = 0.15
 # humanbody.fit.DEFAULT_MOMENT_WEIGHT, repeated for the help so that building the parser
 # does not import the fit (tests/test_cli_first_use.py checks that the two agree).
 _DEFAULT_MOMENT_WEIGHT = 0.0
@@ -282,10 +292,29 @@ def _read_params(path: str):
     missing = [k for k in _PARAM_KEYS if k not in params]
     if missing:
         raise InputError(f"--params file {path!r} lacks {', '.join(missing)}")
+    offset_keys = [f"{n}_offset_{a}_m" for n in CONTACT_POINT_NAMES for a in "xy"]
+    known = {*_PARAM_KEYS, *_OPTIONAL_PARAM_KEYS, *offset_keys}
+    for key in params:
+        if key not in known:
+            close = difflib.get_close_matches(key, sorted(known), n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise InputError(
+                f"--params file {path!r}: unknown key {key!r}{hint} (valid:"
+                f" {', '.join(sorted(known))})"
+            )
     offsets = np.zeros((4, 2))
     for i, name in enumerate(CONTACT_POINT_NAMES):
         for j, axis in enumerate("xy"):
-            offsets[i, j] = params.get(f"{name}_offset_{axis}_m", 0.0)
+            key = f"{name}_offset_{axis}_m"
+            value = params.get(key, 0.0)
+            if isinstance(value, bool) or not isinstance(value, int | float):
+                raise InputError(f"--params file {path!r}: {key} must be a number, got {value!r}")
+            if not math.isfinite(value) or abs(value) > _MAX_SOLE_OFFSET_M:
+                raise InputError(
+                    f"--params file {path!r}: {key} = {value!r} m; a sole point moves at most"
+                    f" {_MAX_SOLE_OFFSET_M:g} m from the sole (the foot is about 0.25 m long)"
+                )
+            offsets[i, j] = value
     contact = ContactParams(
         *(params[k] for k in _PARAM_KEYS),
         ground_height_m=params.get("ground_height_m", 0.0),
@@ -553,11 +582,18 @@ def run_inverse(args: argparse.Namespace) -> int:
         raise InputError("--sto applies with --opensim-setup (a trial's moments) only")
     _check_outputs(args, ("--csv",))
     folder = _plot_dir(args.plots)
-    if args.params is not None and args.vertical_exponent is not None:
-        raise InputError(
-            "--vertical-exponent applies to the tuning; with --params the file's"
-            " vertical_exponent is used"
-        )
+    if args.params is not None:
+        tuning_flags = {
+            "--vertical-exponent": args.vertical_exponent is not None,
+            "--moment-weight": args.moment_weight is not None,
+            "--no-friction": args.no_friction,
+        }
+        given = [flag for flag, used in tuning_flags.items() if used]
+        if given:
+            raise InputError(
+                f"{', '.join(given)} apply to the tuning; with --params the file's contact is"
+                " used as it is (drop them, or drop --params to tune)"
+            )
     gait, body, trajectory, reference = _setup(args)
     subject = winter_subject(bsip=args.bsip)
     if args.params is not None:

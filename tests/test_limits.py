@@ -66,3 +66,44 @@ def test_a_diverging_fit_carries_the_step_advice(capsys):
     err = capsys.readouterr().err
     assert code == 1
     assert "diverged" in err and "try dt_s ≤" in err
+
+
+def _params_file(tmp_path, **changes):
+    import json
+
+    params = {
+        "K_x_N_per_m": 23.4,
+        "K_y_N_per_m": 18312.0,
+        "D_x_Ns_per_m": 171.4,
+        "D_y_Ns_per_m": 0.0,
+        "friction_coefficient": 0.25,
+    }
+    params.update(changes)
+    path = tmp_path / "params.json"
+    path.write_text(json.dumps({"params": params}), encoding="utf-8")
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("changes", "words"),
+    [
+        ({"K_y_N_per_M": 1.0}, "unknown key 'K_y_N_per_M'; did you mean 'K_y_N_per_m'?"),
+        ({"sole_0_heel_offset_y_m": 5.0}, "at most 0.15 m"),
+        ({"sole_1_offset_x_m": "0.01"}, "must be a number"),
+        ({"sole_2_offset_x_m": True}, "must be a number"),
+        ({"K_y_N_per_m": True}, "K_y_N_per_m"),
+        ({"K_y_N_per_m": 1e12}, "K_y_N_per_m"),
+    ],
+)
+def test_params_files_are_checked_against_their_schema(tmp_path, capsys, changes, words):
+    assert main(["inverse", "--params", _params_file(tmp_path, **changes)]) == 1
+    err = capsys.readouterr().err
+    assert words in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "flag", [["--moment-weight", "0.2"], ["--no-friction"], ["--vertical-exponent", "0.6"]]
+)
+def test_tuning_flags_are_refused_with_params(tmp_path, capsys, flag):
+    assert main(["inverse", "--params", _params_file(tmp_path), *flag]) == 1
+    assert flag[0] in capsys.readouterr().err
