@@ -113,7 +113,13 @@ def _start_demo(parent: Path, *args: str, log: Path) -> subprocess.Popen:
             cwd=parent,
             stdout=subprocess.DEVNULL,
             stderr=stderr,
+            preexec_fn=_ctrl_c_live,
         )
+
+
+def _ctrl_c_live() -> None:
+    """A shell may start background jobs with SIGINT ignored; Ctrl-C must be live here."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _wait_for_staging(parent: Path, process: subprocess.Popen) -> Path:

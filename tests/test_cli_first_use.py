@@ -160,7 +160,12 @@ def _readline(stream, timeout_s: float) -> str:
 )
 def test_exit_codes_after_signals(signum, code, word):
     process = subprocess.Popen(
-        _slow_command("ready"), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        _slow_command("ready"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        # A shell may start background jobs with SIGINT ignored; Ctrl-C must be live here.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         assert _readline(process.stdout, TIMEOUT_S).strip() == "ready"
