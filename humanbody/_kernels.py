@@ -7,16 +7,20 @@ operations, ≈ 3 µs as Python scalars against ≈ 1 µs for one call of a comp
 with its 16 arguments. The kernels here are plain loops over arrays compiled by Numba
 (``nopython`` mode, no fast-math, so no reassociation and no fused multiply-adds):
 
-* :func:`planar_feet_contact`: the contact law at the points of rigid planar feet, one
-  simulation step (:mod:`humanbody.forward`); the forces, anchors and wrenches of
-  :func:`humanbody.contact.step_contact_forces` at the points (``tests/test_kernels.py``).
-* :func:`slipping_anchor`: the friction-limited anchor over a sampled trajectory, which
-  is sequential in time (:func:`humanbody.contact.compute_contact_forces`); bit for bit
+* `planar_feet_contact`: the contact law at the points of rigid planar feet, one
+  simulation step ([`humanbody.forward`][humanbody.forward]); the forces, anchors and wrenches of
+  [`humanbody.contact.step_contact_forces`][humanbody.contact.step_contact_forces] at the points
+  (``tests/test_kernels.py``).
+* `slipping_anchor`: the friction-limited anchor over a sampled trajectory, which
+  is sequential in time
+  ([`humanbody.contact.compute_contact_forces`][humanbody.contact.compute_contact_forces]); bit for
+  bit
   the per-step law's (``tests/test_contact.py``).
-* :func:`planar_chain_motion`: the world motion of every joint of a planar chain over a
-  trajectory (:mod:`humanbody.inverse`), checked against Pinocchio's forward kinematics.
-* :func:`planar_tree_contact` and :func:`semi_implicit_euler`: kinematics, contact law
-  and Jᵀf of N rollouts at once, and their integration step (:mod:`humanbody.batch`),
+* `planar_chain_motion`: the world motion of every joint of a planar chain over a
+  trajectory ([`humanbody.inverse`][humanbody.inverse]), checked against Pinocchio's forward
+  kinematics.
+* `planar_tree_contact` and `semi_implicit_euler`: kinematics, contact law
+  and Jᵀf of N rollouts at once, and their integration step ([`humanbody.batch`][humanbody.batch]),
   checked against N runs of ``simulate``.
 
 Compiled code is cached next to this module (or in Numba's user cache where that is
@@ -63,7 +67,8 @@ def _planar_feet_contact(
     friction,
     friction_coefficient,
 ):
-    """The law of :func:`humanbody.contact.step_contact_forces` at the points of rigid feet.
+    """The law of [`humanbody.contact.step_contact_forces`][humanbody.contact.step_contact_forces]
+    at the points of rigid feet.
 
     For a body moving in the world XY plane, each foot has a pose (origin o and rotation
     rows (r₀₀, r₀₁), (r₁₀, r₁₁)), an origin velocity c = R·l and an angular rate ω about
@@ -83,7 +88,7 @@ def _planar_feet_contact(
             the foot origin); entries 2–4 are left as they are (zero).
         forces_N: (n_points, 2) written: world (F_x, F_y) per point, 0 when not loaded.
         K_x_N_per_m, K_y_N_per_m, D_x_Ns_per_m, D_y_Ns_per_m, ground_height_m,
-        clamp_adhesion: The :class:`~humanbody.contact.ContactParams` of the same names.
+        clamp_adhesion: The [`ContactParams`][humanbody.contact.ContactParams] of the same names.
         friction: Whether the anchor slips (``friction_coefficient`` is not ``None``).
         friction_coefficient: μ, read when ``friction`` is set.
     """
@@ -325,7 +330,7 @@ def _semi_implicit_euler(q, v, a, dt_s, rev_q, rev_v, speed_limit_2, q_next, v_n
     revolute joint; on the planar root (q rows 0–3, v rows 0–2; Pinocchio's SE(2)
     ``integrate_impl`` and ``exp``), with u = (vₓ, v_y)·h, ω the turn and R = R(ω),
     vcross = (−u₁, u₀) − (−u₁·R.col(0) + u₀·R.col(1)), t = vcross/ω (t = u for
-    |ω| ≤ :data:`_SE2_SMALL_ANGLE`), then the translation R₀·t + p₀ and the rotation
+    |ω| ≤ `_SE2_SMALL_ANGLE`), then the translation R₀·t + p₀ and the rotation
     R₀·R.col(0).
 
     Args:
@@ -403,25 +408,25 @@ def _compiled(function):
 
 
 def planar_feet_contact():
-    """The compiled :func:`_planar_feet_contact` (compiled, or loaded, on first call)."""
+    """The compiled `_planar_feet_contact` (compiled, or loaded, on first call)."""
     return _compiled(_planar_feet_contact)
 
 
 def slipping_anchor():
-    """The compiled :func:`_slipping_anchor` (compiled, or loaded, on first call)."""
+    """The compiled `_slipping_anchor` (compiled, or loaded, on first call)."""
     return _compiled(_slipping_anchor)
 
 
 def planar_tree_contact():
-    """The compiled :func:`_planar_tree_contact` (compiled, or loaded, on first call)."""
+    """The compiled `_planar_tree_contact` (compiled, or loaded, on first call)."""
     return _compiled(_planar_tree_contact)
 
 
 def semi_implicit_euler():
-    """The compiled :func:`_semi_implicit_euler` (compiled, or loaded, on first call)."""
+    """The compiled `_semi_implicit_euler` (compiled, or loaded, on first call)."""
     return _compiled(_semi_implicit_euler)
 
 
 def planar_chain_motion():
-    """The compiled :func:`_planar_chain_motion` (compiled, or loaded, on first call)."""
+    """The compiled `_planar_chain_motion` (compiled, or loaded, on first call)."""
     return _compiled(_planar_chain_motion)

@@ -1,4 +1,4 @@
-"""Small validators shared by the value objects: each raises :class:`InputError` naming the
+"""Small validators shared by the value objects: each raises `InputError` naming the
 field, the value and what is valid.
 
 A bool is not a number here: ``True`` where a float is expected is refused (Python counts

@@ -32,7 +32,8 @@ Conventions, fixed once for the package:
 
 Segment lengths are either measured (``Subject.segment_lengths_m``) or the tables' mean
 lengths scaled by stature, ``L = L_mean · height / reference_height``, with the reference
-statures of the source samples given in :data:`REFERENCE_HEIGHT_M` (the sample means of
+statures of the source samples given in
+[`REFERENCE_HEIGHT_M`][humanbody.anthropometry.REFERENCE_HEIGHT_M] (the sample means of
 McConville et al. 1980 and Young et al. 1983 as usually quoted: 1.77 m and 1.61 m).
 """
 
@@ -145,7 +146,8 @@ def load_dumas_table(sex: str) -> Mapping[str, DumasRow]:
         sex: ``"female"`` or ``"male"``.
 
     Returns:
-        A read-only mapping segment name → :class:`DumasRow`; the foot is the corrected
+        A read-only mapping segment name → [`DumasRow`][humanbody.anthropometry.DumasRow]; the foot
+        is the corrected
         foot (see the module docstring) and the male shank mass is 0.048.
     """
     sex = one_of("sex", sex, SEXES)
@@ -259,14 +261,17 @@ class Subject:
             ``shank``, ``foot``, ``head_neck``, ``thorax``, ``arm``, ``forearm``, ``hand``),
             as the tables define them (joint centre to joint centre; foot: ankle joint
             centre to the midpoint of the metatarsal heads). Missing ones are scaled.
-        foot: Sole geometry; default :meth:`FootGeometry.from_height`.
+        foot: Sole geometry; default
+            [`FootGeometry.from_height`][humanbody.anthropometry.FootGeometry.from_height].
         name: A label used in file names and reports.
         bsip: ``"dumas2007"`` (default) or ``"winter1990"``: the legs' (thigh, shank, foot)
             masses, centres of mass and sagittal radii of gyration from Winter's table
             (Dempster's data as Winter 1990, table 3.1, gives them), to compare with
-            Winter's own link-segment moments; see :data:`WINTER_LEG_BSIP`; or
+            Winter's own link-segment moments; see
+            [`WINTER_LEG_BSIP`][humanbody.anthropometry.WINTER_LEG_BSIP]; or
             ``"model"``: the legs' inertials given in ``leg_inertias`` (e.g. an OpenSim
-            model's own, :func:`humanbody.io.opensim_trial.load_opensim_trial`), the
+            model's own,
+            [`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]), the
             pelvis and upper body still Dumas'.
         check_plausible: Refuse a body outside the plausible ranges (default): body mass
             10 to 300 kg (a child starts walking at about 10 kg, one year old; 300 kg is
@@ -277,7 +282,8 @@ class Subject:
             more likely a unit mistake (pounds, centimetres) than a person. ``False``
             accepts any mass in 1 to 500 kg and stature in 0.5 to 2.5 m.
         leg_inertias: With ``bsip="model"``: ``"thigh"``, ``"shank"``, ``"foot"`` → the
-            right side's :class:`SegmentInertia` in its SCS (the left is its mirror).
+            right side's [`SegmentInertia`][humanbody.anthropometry.SegmentInertia] in its SCS (the
+            left is its mirror).
     """
 
     sex: str
@@ -340,13 +346,15 @@ class Subject:
         return row.mean_length_m * self.height_m / REFERENCE_HEIGHT_M[self.sex]
 
 
-#: Plausible whole-body mass [kg] and body-mass index [kg/m²] of a :class:`Subject`.
+#: Plausible whole-body mass [kg] and body-mass index [kg/m²] of a
+#: [`Subject`][humanbody.anthropometry.Subject].
 PLAUSIBLE_BODY_MASS_KG = (10.0, 300.0)
 PLAUSIBLE_BMI_KG_M2 = (12.0, 60.0)
 
 
 def _check_plausible_body(mass_kg: float, height_m: float) -> None:
-    """Refuse a body mass or BMI outside the plausible ranges (:class:`Subject`)."""
+    """Refuse a body mass or BMI outside the plausible ranges
+    ([`Subject`][humanbody.anthropometry.Subject])."""
     bmi = mass_kg / height_m**2
     problems = []
     low, high = PLAUSIBLE_BMI_KG_M2
@@ -452,7 +460,8 @@ def compute_segment_inertia(
 
     Args:
         subject: The person.
-        segment: One of :data:`LOWER_SEGMENTS` or :data:`UPPER_SEGMENTS`.
+        segment: One of [`LOWER_SEGMENTS`][humanbody.anthropometry.LOWER_SEGMENTS] or
+            [`UPPER_SEGMENTS`][humanbody.anthropometry.UPPER_SEGMENTS].
         name: Name given to the result; default ``segment``.
 
     Returns:
@@ -519,7 +528,7 @@ class BodySegments:
         subject: Who they were computed for.
         pelvis: Pelvis, with the upper body lumped on it when ``upper_body`` is true.
         segments: Read-only mapping ``right_thigh``, ``right_shank``, ``right_foot`` and
-            the ``left_`` ones → :class:`SegmentInertia`.
+            the ``left_`` ones → [`SegmentInertia`][humanbody.anthropometry.SegmentInertia].
         upper_body: Whether the upper body is lumped onto the pelvis.
         upper_body_mass_kg: Mass of the lumped upper body [kg] (0 without it).
         hip_centre_in_pelvis_m: Right hip joint centre in the pelvis SCS [m] (the left one
@@ -548,7 +557,8 @@ def compute_body_segments(subject: Subject, upper_body: bool = True) -> BodySegm
     difference is put into the lumped body so that the total is exact). Posture for lumping:
     standing upright, every upper-body SCS parallel to the pelvis SCS, the thorax on top of
     the lumbar joint (C7/T1 a thorax length above L5/S1), the head on C7/T1, the arms
-    hanging along the trunk from the shoulders (see :data:`SHOULDER_BELOW_C7_FRAC`), the
+    hanging along the trunk from the shoulders (see
+    [`SHOULDER_BELOW_C7_FRAC`][humanbody.anthropometry.SHOULDER_BELOW_C7_FRAC]), the
     forearms and hands straight below them. Without it the model is the paper's seven links.
 
     Args:

@@ -1,12 +1,16 @@
 """Batched forward simulation: N rollouts of the planar body advanced together.
 
-:func:`simulate_batch` integrates N copies of the body (different initial states, contact
+[`simulate_batch`][humanbody.batch.simulate_batch] integrates N copies of the body (different
+initial states, contact
 constants or torques) with the semi-implicit Euler step of
-:func:`humanbody.forward.simulate`, and gives the same trajectories as N calls of it (to
+[`humanbody.forward.simulate`][humanbody.forward.simulate], and gives the same trajectories as N
+calls of it (to
 rounding; ``tests/test_batch.py``). It is for the many rollouts of a shooting fit or of a
 finite-difference Jacobian, where a Python loop over single steps spends its time in
-Python-to-C++ calls (``docs/performance.md``). :func:`compute_batch_dynamics` is one
-such step's dynamics, the batched :func:`humanbody.forward.forward_dynamics`.
+Python-to-C++ calls (``docs/performance.md``).
+[`compute_batch_dynamics`][humanbody.batch.compute_batch_dynamics] is one
+such step's dynamics, the batched
+[`humanbody.forward.forward_dynamics`][humanbody.forward.forward_dynamics].
 
 How a step is computed, for the N states at once, every state quantity a (k, N) array
 (one contiguous row per coordinate, so that numpy loops over the rollouts):
@@ -23,21 +27,23 @@ How a step is computed, for the N states at once, every state quantity a (k, N) 
   origin (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, §2.9: a joint's
   generalized force is the wrench transmitted across it projected on its motion).
 * **Kinematics, contact law and Jᵀf compiled**, one pass over the rollouts
-  (:func:`humanbody._kernels.planar_tree_contact`): per rollout the joints' world poses
+  (`humanbody._kernels.planar_tree_contact`): per rollout the joints' world poses
   and velocities down the tree, the sole points', the law of
-  :func:`humanbody.contact.step_contact_forces` and the sums up the chains. Measured per
+  [`humanbody.contact.step_contact_forces`][humanbody.contact.step_contact_forces] and the sums up
+  the chains. Measured per
   state at N = 256 on the benchmark machine (``docs/performance.md``): ABA ≈ 1.7 µs,
   this pass ≈ 0.16 µs, where the same steps as ≈ 60 numpy calls on (k, N) rows cost
   ≈ 0.8 µs and per-state ``computeJointJacobians`` with 8 ``getFrameJacobian`` ≈ 15 µs.
 * **Integration** v ← v + a·h, q ← q ⊕ v·h with ``pin.integrate``'s arithmetic,
   operation for operation: q + v·h on a revolute joint, Pinocchio's SE(2) exponential
   (``SpecialEuclideanOperationTpl<2>::integrate``) on the planar root; compiled
-  (:func:`humanbody._kernels.semi_implicit_euler`) with the divergence check.
+  (`humanbody._kernels.semi_implicit_euler`) with the divergence check.
 
-Drives are those of :func:`~humanbody.forward.simulate` and apply to every rollout:
-passive joints, :class:`~humanbody.forward.ConstantTorque` and
-:class:`~humanbody.forward.StepTorque` are vectorised, so is a
-:class:`~humanbody.forward.PDTorque` on :func:`~humanbody.forward.planar_root_pitch`;
+Drives are those of [`simulate`][humanbody.forward.simulate] and apply to every rollout:
+passive joints, [`ConstantTorque`][humanbody.forward.ConstantTorque] and
+[`StepTorque`][humanbody.forward.StepTorque] are vectorised, so is a
+[`PDTorque`][humanbody.forward.PDTorque] on
+[`planar_root_pitch`][humanbody.forward.planar_root_pitch];
 any other actuation callable is called once per rollout and step (correct, slow).
 Per-rollout torques come as ``torques``: an (N, nv) array or a callable
 ``(t_s, q (N, nq), v (N, nv)) -> (N, nv)``. The integrator is semi-implicit Euler only.
@@ -92,7 +98,8 @@ BatchTorques = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 class BatchContactState:
     """Contact memory of N rollouts: mutable scratch space, like ``pin.Data``.
 
-    The batched counterpart of :class:`humanbody.contact.ContactState`, updated in place.
+    The batched counterpart of [`humanbody.contact.ContactState`][humanbody.contact.ContactState],
+    updated in place.
 
     Attributes:
         anchor_x_m: Anchor x₀ per rollout and point in [m] (0 when not in contact),
@@ -124,8 +131,8 @@ class BatchContactState:
 class BatchResult:
     """N simulated trajectories sampled every ``record_every`` steps, with diagnostics.
 
-    Rollout i's sample k is what :class:`~humanbody.forward.SimulationResult` holds at
-    ``time_s[k]``; :meth:`rollout` returns it as one.
+    Rollout i's sample k is what [`SimulationResult`][humanbody.forward.SimulationResult] holds at
+    ``time_s[k]``; `rollout` returns it as one.
 
     Attributes:
         time_s: Sample times in [s], shape (n,) (n = 0 when nothing was recorded).
@@ -202,7 +209,8 @@ class BatchResult:
         return 1e6 * self.wall_s / max(self.steps * self.n_rollouts, 1)
 
     def rollout(self, index: int) -> SimulationResult:
-        """Rollout ``index`` as a :class:`SimulationResult` (wall time: the batch's / N)."""
+        """Rollout ``index`` as a [`SimulationResult`][humanbody.batch.SimulationResult] (wall
+        time: the batch's / N)."""
         if isinstance(index, bool) or not isinstance(index, int | np.integer):
             raise InputError(f"index must be an integer, got {index!r}")
         if not -self.n_rollouts <= index < self.n_rollouts:
@@ -228,7 +236,7 @@ class BatchResult:
 @dataclass(frozen=True)
 class _PlanarTree:
     """A planar-root body with revolute-Z joints and contact points, as the arrays of
-    :func:`humanbody._kernels.planar_tree_contact` (from ``BodyModel.planar_chain``;
+    `humanbody._kernels.planar_tree_contact` (from ``BodyModel.planar_chain``;
     points in the geometry's order)."""
 
     parents: np.ndarray  # (njoints,) model.parents
@@ -428,7 +436,7 @@ class _BatchStep:
 
         ``q``, ``v``, ``tau`` are (k, N); points (forces and ``state``) in the geometry's
         order. The contact and its Jᵀf are one compiled pass over the rollouts
-        (:func:`humanbody._kernels.planar_tree_contact`), ABA runs in C++ threads.
+        (`humanbody._kernels.planar_tree_contact`), ABA runs in C++ threads.
         """
         n = q.shape[1]
         tree = self.tree
@@ -548,7 +556,8 @@ def compute_batch_dynamics(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Accelerations and contact forces of N states: one batched dynamics evaluation.
 
-    The batched :func:`humanbody.forward.forward_dynamics`, as :func:`simulate_batch`
+    The batched [`humanbody.forward.forward_dynamics`][humanbody.forward.forward_dynamics], as
+    [`simulate_batch`][humanbody.batch.simulate_batch]
     evaluates it at every step (module docstring).
 
     Args:
@@ -604,7 +613,8 @@ def simulate_batch(
 ) -> BatchResult:
     """Integrate N rollouts together with the semi-implicit Euler step of ``simulate``.
 
-    Rollout i is :func:`humanbody.forward.simulate` from ``(q0[i], v0[i])`` with
+    Rollout i is [`humanbody.forward.simulate`][humanbody.forward.simulate] from ``(q0[i], v0[i])``
+    with
     ``contact`` (or ``contact[i]``), ``drives`` and the extra joint torques ``torques``
     (module docstring), with ``integrator="semi-implicit-euler"``.
 

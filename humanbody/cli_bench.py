@@ -3,7 +3,8 @@
 One process, one model: Winter's planar body with its 8 sole contact points. Measured
 (all wall-clock, every figure the median of interleaved rounds, with its quartiles):
 
-1. **One simulation step** of :func:`humanbody.forward.simulate` (contact, passive
+1. **One simulation step** of [`humanbody.forward.simulate`][humanbody.forward.simulate] (contact,
+   passive
    joints, ABA, semi-implicit Euler) over a run of ``steps`` steps (5,000 by default):
    the body dropped 2 cm onto the ground with a 0.1 m/s push, landing on both feet and
    rocking onto its toes (flight, heel-and-toe and toe-only contact; both feet).
@@ -11,25 +12,30 @@ One process, one model: Winter's planar body with its 8 sole contact points. Mea
    ``MjSpec``: out-of-plane joints fixed, planar root = slide x, slide y, hinge z, a floor
    and a 5 mm sphere on each of the 8 contact frames, the same joint springs, gravity and
    step), from a Python loop and natively (``mj_step(m, d, n)``), same scenario.
-3. **Batched rollouts** of :func:`humanbody.batch.simulate_batch` for N = 64, 256, 1024 on
+3. **Batched rollouts** of [`humanbody.batch.simulate_batch`][humanbody.batch.simulate_batch] for N
+   = 64, 256, 1024 on
    1 and 2 threads, per state-step, starting from N states of the scenario after landing
    (so that the feet are on the ground); against ``mujoco.rollout`` with the same N and
    threads, from MuJoCo's own states of its run at the same times.
 4. **The limit**: ``pin.abaInParallel`` alone, one thread, 4,096 states, per state.
 5. **Inverse dynamics of Winter's stride** with the tuned soft contact
-   (:func:`humanbody.inverse.inverse_dynamics`) and **one contact tuning**
-   (:func:`humanbody.fit.fit_contact`, default options), wall time.
+   ([`humanbody.inverse.inverse_dynamics`][humanbody.inverse.inverse_dynamics]) and **one contact
+   tuning**
+   ([`humanbody.fit.fit_contact`][humanbody.fit.fit_contact], default options), wall time.
 6. **Inverse dynamics of an OpenSim trial** (``--opensim-setup``, by default the shipped
    subject01 walk), against **OpenSim's own** ``InverseDynamicsTool.run()`` on the same
-   setup in the same rounds (:func:`humanbody.io.opensim_tool.run_opensim_inverse_dynamics`,
+   setup in the same rounds
+   ([`humanbody.io.opensim_tool.run_opensim_inverse_dynamics`][humanbody.io.opensim_tool.run_opensim_inverse_dynamics],
    its ``wall_s``: ``run()`` alone, which reads the model and the files, filters, computes
    and writes its .sto): (a) from the files to the moments in one process,
-   :func:`humanbody.io.opensim_trial.load_opensim_trial` + :func:`humanbody.model.load_model`
-   + :func:`humanbody.inverse.inverse_dynamics` with the measured reactions (each stage
+   [`humanbody.io.opensim_trial.load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]
+   + [`humanbody.model.load_model`][humanbody.model.load_model]
+   + [`humanbody.inverse.inverse_dynamics`][humanbody.inverse.inverse_dynamics] with the measured
+   reactions (each stage
    also reported on its own); (c) the core inverse dynamics alone, the trial's q, v, a and
    reactions given, per call over many calls. Ratios ``trial_id_vs_opensim_id_tool`` and
    ``trial_core_id_vs_opensim_id_tool``. Needs ``opensim`` (``humanbody[opensim]``):
-   without it the bench says so and measures the rest. :func:`run_trial_benchmark` runs
+   without it the bench says so and measures the rest. `run_trial_benchmark` runs
    this part alone (``--trial-only``).
 
 MuJoCo is optional (``pip install humanbody[bench]``): without it the bench says so and
@@ -179,8 +185,8 @@ def build_mujoco_model(body, drives: dict, dt_s: float, sphere_radius_m: float =
     springs and dampers; gravity is −9.81 m/s² along Y.
 
     Args:
-        body: A planar :class:`humanbody.model.BodyModel`.
-        drives: Joint name → :class:`humanbody.forward.PassiveJoint`.
+        body: A planar [`humanbody.model.BodyModel`][humanbody.model.BodyModel].
+        drives: Joint name → [`humanbody.forward.PassiveJoint`][humanbody.forward.PassiveJoint].
         dt_s: Time step in [s].
         sphere_radius_m: Radius of the sole spheres in [m].
 
@@ -651,12 +657,12 @@ def run_trial_benchmark(setup: str | None = None, quick: bool = False) -> dict:
 
     Args:
         setup: An OpenSim InverseDynamicsTool setup .xml (default
-            :data:`DEFAULT_TRIAL_SETUP`, OpenSim's subject01 walk).
+            `DEFAULT_TRIAL_SETUP`, OpenSim's subject01 walk).
         quick: 2 rounds and 5 core calls per round instead of 5 and 200.
 
     Returns:
         ``{"machine", "versions", "settings", "timings_us", "spread_us", "ratios",
-        "targets", "notes"}`` as :func:`run_benchmark`, with the trial's entries only
+        "targets", "notes"}`` as `run_benchmark`, with the trial's entries only
         (``timings_us`` and ``ratios`` empty, and a note, without ``opensim``).
 
     Raises:
@@ -702,7 +708,7 @@ def run_benchmark(
         trial: Measure an OpenSim trial's inverse dynamics against OpenSim's tool when
             ``opensim`` is installed.
         opensim_setup: The trial's InverseDynamicsTool setup (default
-            :data:`DEFAULT_TRIAL_SETUP`); a setup given that does not load is an error,
+            `DEFAULT_TRIAL_SETUP`); a setup given that does not load is an error,
             the default one that does not load a note.
 
     Returns:
@@ -822,7 +828,7 @@ def _label(name: str) -> tuple[str, str]:
 
 
 def format_report(document: dict) -> str:
-    """The table of medians, spreads and ratios of a :func:`run_benchmark` document."""
+    """The table of medians, spreads and ratios of a `run_benchmark` document."""
     machine, versions = document["machine"], document["versions"]
     lines = [
         f"humanbody bench: {machine['cpu']}, {machine['nproc']} CPUs, load average"

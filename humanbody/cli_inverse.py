@@ -1,14 +1,14 @@
 """The ``humanbody inverse`` and ``humanbody tune`` sub-commands.
 
-``humanbody tune`` fits the soft contact to Winter's stride (:func:`humanbody.fit
-.fit_contact`) and prints the constants and the metrics; ``humanbody inverse`` runs the
-inverse dynamics with that contact (tuned on the spot, or read from a ``tune --json``
-file with ``--params``) and also with Winter's measured ground reaction, and can write
-the per-frame series (``--csv``) and the figures (``--plots``).
+``humanbody tune`` fits the soft contact to Winter's stride
+([`fit_contact`][humanbody.fit.fit_contact]) and prints the constants and the metrics;
+``humanbody inverse`` runs the inverse dynamics with that contact (tuned on the spot, or
+read from a ``tune --json`` file with ``--params``) and also with Winter's measured ground
+reaction, and can write the per-frame series (``--csv``) and the figures (``--plots``).
 
-For ``cli.py``: :func:`add_inverse_arguments` / :func:`run_inverse` and
-:func:`add_tune_arguments` / :func:`run_tune` fill and run an ``argparse`` sub-parser;
-:func:`main` runs either on its own. Exit codes: 0 success, 1 an error reported on one
+For ``cli.py``: `add_inverse_arguments` / `run_inverse` and
+`add_tune_arguments` / `run_tune` fill and run an ``argparse`` sub-parser;
+`main` runs either on its own. Exit codes: 0 success, 1 an error reported on one
 line (bad value, unreadable file, failed fit), 2 bad usage. Output is deterministic: the
 same command prints the same bytes (numbers are rounded to 6 significant digits; the wall
 time appears only with ``--timing``).
@@ -40,7 +40,8 @@ __all__ = [
     "run_tune",
 ]
 
-#: Header of ``humanbody inverse --csv`` (:data:`humanbody.io.tables.INVERSE_CSV_COLUMNS`).
+#: Header of ``humanbody inverse --csv``
+#: ([`humanbody.io.tables.INVERSE_CSV_COLUMNS`][humanbody.io.tables.INVERSE_CSV_COLUMNS]).
 CSV_COLUMNS = INVERSE_CSV_COLUMNS
 _SIGNIFICANT = 6
 _PARAM_KEYS = ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")

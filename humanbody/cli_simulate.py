@@ -1,21 +1,25 @@
 """``humanbody simulate``: fit and simulate the underactuated model of single support.
 
-Fits the paper's underactuated model (:mod:`humanbody.underactuated`) to Winter's walk
+Fits the paper's underactuated model ([`humanbody.underactuated`][humanbody.underactuated]) to
+Winter's walk
 and prints the metrics. ``--json`` prints one JSON object with ``"params"`` (the fitted
 parameters and the settings) and ``"metrics"`` (per joint ``<joint>_angle_rmse_deg``,
 ``<joint>_angle_r``, ``<joint>_velocity_rmse_rad_s`` and more; ``upright``, ``steps``,
 ``wall_s``). ``--stride`` fits the whole stride instead (joints named ``right_``/``left_``).
 
 ``--opensim-setup SETUP.xml`` fits the same single-support model to an OpenSim trial
-instead (:func:`humanbody.io.opensim_trial.load_opensim_trial`): over the trial's own
+instead
+([`humanbody.io.opensim_trial.load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]):
+over the trial's own
 single support of the right leg (left toe-off → left heel strike,
-:func:`humanbody.underactuated.trial_single_support`), from the trial's state at the
+[`humanbody.underactuated.trial_single_support`][humanbody.underactuated.trial_single_support]),
+from the trial's state at the
 left toe-off, against the trial's angles, velocities and reference moments, with the same
 metric keys; ``"params"`` then also holds ``"trial"`` (its name, the window, the cycle).
 The contact of a trial is the nominal one by default (``--contact nominal``: K, D per
 point, the ground where the right foot carries the trial's measured load at the window's
 start); ``--contact fitted`` tunes it on the trial first
-(:func:`humanbody.trial_analysis.tune_trial_contact`).
+([`humanbody.trial_analysis.tune_trial_contact`][humanbody.trial_analysis.tune_trial_contact]).
 
 Exit codes: 0 success, 1 an error reported in one line (bad value, diverged fit), 2 bad
 usage (argparse).
@@ -43,8 +47,8 @@ _BSIP_CHOICES = ("dumas2007", "winter1990", "model")
 STRIDE_FRICTION = 0.8
 
 
-#: :data:`humanbody.forward.INTEGRATORS`, repeated so that building the parser imports
-#: no dynamics (a test keeps the two equal).
+#: [`humanbody.forward.INTEGRATORS`][humanbody.forward.INTEGRATORS], repeated so that
+#: building the parser imports no dynamics (a test keeps the two equal).
 INTEGRATORS = ("semi-implicit-euler", "rk4")
 
 
@@ -207,7 +211,8 @@ class SimulationRun:
 
 def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun:
     """Fit and simulate as ``humanbody simulate`` does, without printing; ``progress`` is
-    passed to :func:`humanbody.underactuated.fit_underactuated`."""
+    passed to
+    [`humanbody.underactuated.fit_underactuated`][humanbody.underactuated.fit_underactuated]."""
     from .model import load_model
     from .underactuated import (
         UPRIGHT_PELVIS_HEIGHT_M,

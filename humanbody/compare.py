@@ -1,6 +1,7 @@
 """Comparison with Winter's (1990) measurements: metrics and figures.
 
-Metrics (:func:`compute_metrics`) are taken over the right foot's stance (the frames where
+Metrics ([`compute_metrics`][humanbody.compare.compute_metrics]) are taken over the right foot's
+stance (the frames where
 Winter's force plate is loaded, 28–69) unless a key says otherwise:
 
 * ``grf_vertical_rmse_bw``, ``grf_vertical_r``, ``grf_horizontal_rmse_bw``,
@@ -8,7 +9,7 @@ Winter's force plate is loaded, 28–69) unless a key says otherwise:
   weights and Pearson r;
 * ``<joint>_moment_rmse_Nm_per_kg``, ``<joint>_moment_r`` for ``ankle``, ``knee``,
   ``hip``: the right joint torques against Winter's moments on the distal segment (the
-  same sign, see :mod:`humanbody.inverse`), RMSE per kilogram of body mass;
+  same sign, see [`humanbody.inverse`][humanbody.inverse]), RMSE per kilogram of body mass;
 * ``root_residual_rms_N`` (RMS of the magnitude of the root residual force),
   ``root_residual_rms_Nm`` (its moment); ``root_residual_stride_rms_N`` and
   ``root_residual_stride_rms_Nm`` over the whole stride;
@@ -112,7 +113,7 @@ class GaitReference:
         cycle_pct: Percent of the cycle of each sample [%], (n,).
         grf_in_world_N: ``"right"``/``"left"`` → ground reaction on the foot [N], (n, 2).
             The right foot is table A.5 with the cycle closed (100 % = 0 %, see
-            :mod:`humanbody.inverse`), the left its half-stride shift.
+            [`humanbody.inverse`][humanbody.inverse]), the left its half-stride shift.
         joint_moment_Nm: ``"ankle"``, ``"knee"``, ``"hip"`` → Winter's moment on the
             distal segment of the right leg [N·m], (n,).
         stance: Samples of the right foot's stance (force plate loaded), (n,) bool.
@@ -219,7 +220,8 @@ def _check_match(result: InverseDynamicsResult, reference: GaitReference) -> Non
 
 
 def compute_metrics(result: InverseDynamicsResult, reference: GaitReference) -> dict[str, float]:
-    """The metrics of the module docstring, as plain floats keyed by :data:`METRIC_KEYS`."""
+    """The metrics of the module docstring, as plain floats keyed by
+    [`METRIC_KEYS`][humanbody.compare.METRIC_KEYS]."""
     _check_match(result, reference)
     stance = reference.stance
     weight, mass = reference.body_weight_N, reference.body_mass_kg
@@ -441,7 +443,7 @@ def plot_trial_moments(
 
     Args:
         result: Inverse dynamics of the trial.
-        trial: The :class:`~humanbody.trial.Trial` (events, reference moments, mass).
+        trial: The [`Trial`][humanbody.trial.Trial] (events, reference moments, mass).
         path: The PNG file to write.
         reference: Joint name → moments [N·m] to draw instead of the trial's own.
         reference_label: Their label; default the trial's ``reference_name``.
@@ -532,7 +534,7 @@ def plot_tradeoff(
 
     Args:
         weights: The moment weights w of the fits, in [0, 1].
-        metrics: The metrics of each fit (:func:`compute_metrics`).
+        metrics: The metrics of each fit ([`compute_metrics`][humanbody.compare.compute_metrics]).
         path: The PNG file to write.
         chosen: A weight to mark (the default tuning).
         title: Figure title.

@@ -37,22 +37,25 @@ Decisions beyond the paper (documented here once, tested in ``tests/test_contact
 
   δ₀ only sets the scale of K_y, which keeps its unit N/m (the force at depth δ₀ is
   K_y·δ₀, as in the linear law). For a fixed n the law stays linear in (K_y, D_y), so
-  the variable-projection fit (:mod:`humanbody.fit`) is unchanged, with δ₀·(δ/δ₀)ⁿ as
-  K_y's regressor (:func:`contact_force_basis`). Caveats: this is **not the paper's
+  the variable-projection fit ([`humanbody.fit`][humanbody.fit]) is unchanged, with δ₀·(δ/δ₀)ⁿ as
+  K_y's regressor ([`contact_force_basis`][humanbody.contact.contact_force_basis]). Caveats: this
+  is **not the paper's
   law**. n < 1 softens the spring with depth, and its stiffness dF/dδ = n·K_y·(δ/δ₀)ⁿ⁻¹
   is unbounded at touchdown (a stiff start for explicit integrators, which the forward
   simulation's step-size estimate, made for the linear K_y, does not see). On Winter's
   recorded stride n ≈ 0.6 fits the vertical reaction better (docs/inverse.md) because it
   compensates the kinematic errors of the model's rigid foot (millimetre errors in the
-  heights of its sole points, :mod:`humanbody.fit`), not because it describes the heel
+  heights of its sole points, [`humanbody.fit`][humanbody.fit]), not because it describes the heel
   pad's tissue, which stiffens with depth (its force-deformation curve is convex: Aerts
   et al. 1995, J. Biomech. 28, 1299-1308).
 
 Two implementations share these rules and agree bit for bit on a sampled trajectory:
-:func:`compute_contact_forces` (a whole trajectory, vectorised over frames and points) and
-:func:`step_contact_forces` (one step of a forward simulation, plain Python floats). The
+[`compute_contact_forces`][humanbody.contact.compute_contact_forces] (a whole trajectory,
+vectorised over frames and points) and
+[`step_contact_forces`][humanbody.contact.step_contact_forces] (one step of a forward simulation,
+plain Python floats). The
 forward simulation's hot loop uses the same law fused with the feet's kinematics, compiled
-(:mod:`humanbody._kernels`), and so does :mod:`humanbody.batch` for many rollouts at once.
+(`humanbody._kernels`), and so does [`humanbody.batch`][humanbody.batch] for many rollouts at once.
 """
 
 from __future__ import annotations
@@ -158,7 +161,8 @@ _REASONS = MappingProxyType(
 
 
 def _in_contact_range(field: str, value: object) -> float:
-    """``value`` as a float within :data:`CONTACT_RANGES`, else an error with the reason."""
+    """``value`` as a float within [`CONTACT_RANGES`][humanbody.contact.CONTACT_RANGES], else an
+    error with the reason."""
     low, high = CONTACT_RANGES[field]
     unit = _UNITS[field]
     number = finite_float(field, value)
@@ -277,9 +281,10 @@ class ContactForces:
 
 @dataclass(slots=True)
 class ContactState:
-    """Memory of :func:`step_contact_forces`: mutable scratch space, like ``pin.Data``.
+    """Memory of [`step_contact_forces`][humanbody.contact.step_contact_forces]: mutable scratch
+    space, like ``pin.Data``.
 
-    ``step_contact_forces`` updates it in place. Take a :meth:`copy` before the stages of a
+    ``step_contact_forces`` updates it in place. Take a `copy` before the stages of a
     multi-stage integrator so that the anchors advance once per step. Sequences given are
     stored as numpy arrays, which the compiled simulation step updates in place.
 
@@ -377,7 +382,7 @@ def compute_contact_forces(
         params: Contact constants.
 
     Returns:
-        Forces, contact masks and anchors (see :class:`ContactForces`).
+        Forces, contact masks and anchors (see [`ContactForces`][humanbody.contact.ContactForces]).
     """
     x, y, vx, vy = _trajectory_inputs(position_m, velocity_m_s)
     y_g, clamp, mu = params.ground_height_m, params.clamp_adhesion, params.friction_coefficient
@@ -413,8 +418,9 @@ def _friction_law(
 
     Slip moves the anchor, which changes later frames: the law is sequential in time. It
     runs point by point over the frames in contact, compiled
-    (:func:`humanbody._kernels.slipping_anchor`); the products D_x·ẋ and μ·max(F_y, 0) are
-    numpy's, the rest the arithmetic of :func:`step_contact_forces`, operation for
+    (`humanbody._kernels.slipping_anchor`); the products D_x·ẋ and μ·max(F_y, 0) are
+    numpy's, the rest the arithmetic of
+    [`step_contact_forces`][humanbody.contact.step_contact_forces], operation for
     operation, so the two agree bit for bit.
     """
     anchor, f_x = np.zeros_like(x), np.zeros_like(x)
@@ -465,11 +471,13 @@ def step_contact_forces(
 
 
 def _make_step_law(params: ContactParams):
-    """The law of :func:`step_contact_forces` as a closure over ``params``' constants.
+    """The law of [`step_contact_forces`][humanbody.contact.step_contact_forces] as a closure over
+    ``params``' constants.
 
     The closure ``law(points, anchors, in_contact) -> [(F_x, F_y), ...]`` takes the points
     as ``(x, y, ẋ, ẏ)`` tuples of floats and updates ``anchors`` and ``in_contact`` (the
-    arrays of a :class:`ContactState`) in place. It is the hot loop of the simulations that
+    arrays of a [`ContactState`][humanbody.contact.ContactState]) in place. It is the hot loop of
+    the simulations that
     do not take the planar path (free-flyer and fixed bases, the power-law spring):
     constants are read once here, not once per point and step.
     """
@@ -528,7 +536,8 @@ def contact_force_basis(
     Once the geometry and the contact intervals are fixed, the pure anchored spring is
     linear in (K_x, D_x) and (K_y, D_y). Clamping adhesion makes the law only piecewise
     linear: the set of unloaded points depends on K and D. Passing
-    ``active = in_contact & ~unloaded`` from a :func:`compute_contact_forces` result
+    ``active = in_contact & ~unloaded`` from a
+    [`compute_contact_forces`][humanbody.contact.compute_contact_forces] result
     reproduces the clamped forces of those very K, D exactly, and approximates them
     nearby. Friction is not linear and has no basis.
 
@@ -543,7 +552,7 @@ def contact_force_basis(
         reference_depth_m: Reference depth δ₀ > 0 of the power law in [m].
 
     Returns:
-        The regressors (see :class:`ContactBasis`).
+        The regressors (see [`ContactBasis`][humanbody.contact.ContactBasis]).
     """
     x, y, vx, vy = _trajectory_inputs(position_m, velocity_m_s)
     y_g = finite_float("ground_height_m", ground_height_m)

@@ -12,7 +12,7 @@ It runs, in one process, what the other commands run, so that its outputs are th
 5. ``index.html``: a report of all the above, its numbers formatted from the JSON files.
 
 The folder is built under a temporary name beside its target and renamed when complete
-(:func:`humanbody.io.staging.staged_folder`): Ctrl-C, SIGTERM or a full disk leaves no
+(`humanbody.io.staging.staged_folder`): Ctrl-C, SIGTERM or a full disk leaves no
 partial folder, and the next run needs no ``--force``.
 
 Only the wall-time entries of ``simulate.json`` (``wall_s``, ``fit_wall_s``,
@@ -115,7 +115,7 @@ def run_demo(out_dir: str | Path = "humanbody-demo", force: bool = False, stream
     """Run the whole pipeline into ``out_dir``; returns the combined JSON documents.
 
     The folder is built under a temporary name beside ``out_dir`` and renamed when
-    complete (:func:`humanbody.io.staging.staged_folder`): an interruption, a full disk or
+    complete (`humanbody.io.staging.staged_folder`): an interruption, a full disk or
     a failed step leaves no partial folder, and ``force`` replaces an old folder only once
     the new one is complete.
 
@@ -146,7 +146,8 @@ def run_demo(out_dir: str | Path = "humanbody-demo", force: bool = False, stream
 
 
 def _build(out: Path, progress: _Progress) -> tuple[dict, dict]:
-    """Write every file of :data:`DEMO_FILES` into ``out`` (the staging folder)."""
+    """Write every file of [`DEMO_FILES`][humanbody.demo.DEMO_FILES] into ``out`` (the staging
+    folder)."""
     from . import cli_inverse, cli_simulate
     from .demo_report import build_demo_report
     from .replay import replay_from_simulation, write_replay_html

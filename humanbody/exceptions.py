@@ -1,6 +1,7 @@
 """The exception tree of humanbody.
 
-Every error that the package raises on purpose is a :class:`HumanbodyError`. Messages name
+Every error that the package raises on purpose is a
+[`HumanbodyError`][humanbody.exceptions.HumanbodyError]. Messages name
 the field, the value received and what is valid, so that the caller can fix the input
 without reading the source.
 """

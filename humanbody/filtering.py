@@ -29,9 +29,11 @@ and differentiates. What these steps do (``OpenSim/Common/Storage.cpp`` and
    equal to its inputs. OpenSim lowers a cutoff at or above Nyquist to 0.49·fs with a
    warning; here that is an error.
 
-:func:`pad_and_lowpass_like_opensim` returns steps 1-3: the padded (possibly resampled)
+[`pad_and_lowpass_like_opensim`][humanbody.filtering.pad_and_lowpass_like_opensim] returns steps
+1-3: the padded (possibly resampled)
 grid and the filtered values, what OpenSim's storage holds afterwards.
-:func:`lowpass_like_opensim` returns the filtered signal at the caller's own times, as
+[`lowpass_like_opensim`][humanbody.filtering.lowpass_like_opensim] returns the filtered signal at
+the caller's own times, as
 OpenSim's quintic coordinate splines give it (natural quintic interpolation of the filtered
 grid, exact at the grid's own times).
 """
@@ -176,7 +178,8 @@ def pad_and_lowpass_like_opensim(
     """OpenSim's ``Storage::pad(n/2)`` then ``Storage::lowpassIIR(cutoff_hz)``.
 
     Args:
-        time_s: Sample times [s], shape (n,), strictly increasing, n >= :data:`MIN_SAMPLES`.
+        time_s: Sample times [s], shape (n,), strictly increasing, n >=
+            [`MIN_SAMPLES`][humanbody.filtering.MIN_SAMPLES].
         values: Samples, shape (n,) or (n, k); columns are filtered independently.
         cutoff_hz: Cutoff [Hz], > 0 and below half the sampling rate 1/dt_min.
 
@@ -226,13 +229,16 @@ def lowpass_like_opensim(time_s: np.ndarray, values: np.ndarray, cutoff_hz: floa
     """Low-pass ``values`` as OpenSim's InverseDynamicsTool does, at the same times.
 
     Pads, resamples if the time is not uniform, filters with OpenSim's forward-backward
-    3rd-order Butterworth (:func:`pad_and_lowpass_like_opensim`), then evaluates the natural
+    3rd-order Butterworth
+    ([`pad_and_lowpass_like_opensim`][humanbody.filtering.pad_and_lowpass_like_opensim]), then
+    evaluates the natural
     quintic interpolating spline of the filtered grid at ``time_s``: the value OpenSim's
     quintic coordinate spline has at those times. When no resampling was needed the grid
     contains ``time_s`` and the result is the filtered samples themselves.
 
     Args:
-        time_s: Sample times [s], shape (n,), strictly increasing, n >= :data:`MIN_SAMPLES`.
+        time_s: Sample times [s], shape (n,), strictly increasing, n >=
+            [`MIN_SAMPLES`][humanbody.filtering.MIN_SAMPLES].
         values: Samples, shape (n,) or (n, k), any unit (the filter is linear).
         cutoff_hz: Cutoff [Hz], > 0 and below half the sampling rate.
 
@@ -240,7 +246,8 @@ def lowpass_like_opensim(time_s: np.ndarray, values: np.ndarray, cutoff_hz: floa
         The filtered values, the shape of ``values``.
 
     Raises:
-        InputError: As :func:`pad_and_lowpass_like_opensim`.
+        InputError: As
+            [`pad_and_lowpass_like_opensim`][humanbody.filtering.pad_and_lowpass_like_opensim].
     """
     t, x, one_d = _validate(time_s, values)
     grid_t, filtered = pad_and_lowpass_like_opensim(t, x, cutoff_hz)

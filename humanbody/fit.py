@@ -20,17 +20,19 @@ What is fitted, and why:
   height of Winter's foot markers above the floor where the model's sole is built) plays
   the ground height's role.
 * Optionally the **friction coefficient** μ of the slipping anchor
-  (:class:`~humanbody.contact.ContactParams`): a spring anchored at touchdown cannot
+  ([`ContactParams`][humanbody.contact.ContactParams]): a spring anchored at touchdown cannot
   push off, a slipping one re-anchors.
 * Optionally a **power-law vertical spring** of fixed exponent n (``vertical_exponent``,
-  :class:`~humanbody.contact.ContactParams`; default 1, the paper's linear eq. 1). n is
+  [`ContactParams`][humanbody.contact.ContactParams]; default 1, the paper's linear eq. 1). n is
   chosen, not fitted: for a fixed n the law stays linear in (K_y, D_y), K_y's regressor
   becoming δ₀·(δ/δ₀)ⁿ with δ the depth. On Winter's stride n = 0.6 fits the vertical
   reaction better (docs/inverse.md), by compensating the model foot's kinematic errors.
 
 Method: variable projection. Once the sole points are placed, the contact intervals and
 the touchdown anchors are fixed and the pure anchored law is linear in (K_x, D_x) and
-(K_y, D_y) (as in :func:`humanbody.contact.contact_force_basis`); so are the joint torques
+(K_y, D_y) (as in
+[`humanbody.contact.contact_force_basis`][humanbody.contact.contact_force_basis]); so are the joint
+torques
 and the root residual, by the linearity of RNEA in the external forces (τ = τ₀ − Σ Jᵀf).
 The inner problem is a non-negative linear least squares (``scipy.optimize.nnls``),
 repeated with the points that the clamp unloads taken out until that set stops changing.
@@ -52,8 +54,8 @@ Objective (all samples of the stride but the closing one):
 ``(1 − w)·mean((ΔF/BW)²) + w·mean((Δτ/m)²) + w_root·mean((R/BW)² + (M/m)²)`` with ΔF the
 ground-reaction errors of both feet (x and y), Δτ the right ankle, knee and hip torque
 errors against Winter's moments, R, M the root residual force and moment; BW body
-weight, m body mass. The final metrics are computed by :func:`humanbody.inverse
-.inverse_dynamics` itself.
+weight, m body mass. The final metrics are computed by
+[`inverse_dynamics`][humanbody.inverse.inverse_dynamics] itself.
 """
 
 from __future__ import annotations
@@ -132,7 +134,8 @@ class ContactFit:
         params: The contact constants (ground at y = 0).
         sole_offsets_m: (x, y) offsets of the 4 sole points (heel → toe) in the foot SCS
             [m], (4, 2), the same on both feet.
-        metrics: :func:`humanbody.compare.compute_metrics` of the tuned contact.
+        metrics: [`humanbody.compare.compute_metrics`][humanbody.compare.compute_metrics] of the
+            tuned contact.
         moment_weight: Weight w of the joint moments in the objective, in [0, 1].
         root_weight: Weight of the root residual.
         cost: The objective at the optimum.
@@ -367,7 +370,7 @@ class _Problem:
     def candidate_rows(
         self, candidates: np.ndarray, allowed: Sequence[np.ndarray]
     ) -> tuple[np.ndarray, list[np.ndarray], tuple[np.ndarray, ...]]:
-        """Rows of the candidate points and their Gram products, for :meth:`grid_search`.
+        """Rows of the candidate points and their Gram products, for `grid_search`.
 
         Candidates that never touch the ground on the fit samples have zero rows: all of
         them are the same "unused point", so only one of each point's set is kept.
@@ -407,7 +410,7 @@ class _Problem:
         supports. The clamp of unloaded points is ignored here (the polish restores it).
 
         Args:
-            prepared: :meth:`candidate_rows` of the candidates.
+            prepared: `candidate_rows` of the candidates.
             allowed: For each of the 4 points, the indices of the candidates it may take.
             start: Starting candidate index of each point.
             max_sweeps: Sweeps over the 4 points at most.
@@ -456,7 +459,7 @@ class _Problem:
             max_sweeps: Sweeps over the 4 points per level at most.
 
         Returns:
-            The points and the cost (the clamp ignored, as in :meth:`grid_search`).
+            The points and the cost (the clamp ignored, as in `grid_search`).
         """
         current = np.array(local, dtype=float)
         cost = np.inf
@@ -702,13 +705,15 @@ def fit_contact(
     Args:
         body: A planar model.
         trajectory: The motion: one stride (cycle 0 → 100 %; a warm-up stride sets the
-            touchdown anchors, :mod:`humanbody.inverse`) or any recorded stretch with both
+            touchdown anchors, [`humanbody.inverse`][humanbody.inverse]) or any recorded stretch
+            with both
             feet on their own motion (pass ``kinematics`` from
-            :func:`~humanbody.inverse.compute_stride_kinematics` with ``left_foot="model",
+            [`compute_stride_kinematics`][humanbody.inverse.compute_stride_kinematics] with
+            ``left_foot="model",
             periodic=False``; a foot already on the ground at the first sample is anchored
             there).
         reference: Winter's reactions and moments on its samples
-            (:func:`humanbody.compare.winter_reference`).
+            ([`humanbody.compare.winter_reference`][humanbody.compare.winter_reference]).
         moment_weight: w in [0, 1]: 0 fits the ground reactions only, 1 the moments only.
         root_weight: Weight (>= 0) of the root residual.
         friction: Fit the slipping anchor's μ (else the paper's pure anchored spring).
@@ -720,14 +725,17 @@ def fit_contact(
         n_starts: Starts of the grid search (>= 1).
         seed: Seed of the random starts.
         max_evaluations: Objective evaluations of the Nelder-Mead polish.
-        left_foot: See :mod:`humanbody.inverse`.
-        kinematics: Precomputed :func:`humanbody.inverse.compute_stride_kinematics` of the
+        left_foot: See [`humanbody.inverse`][humanbody.inverse].
+        kinematics: Precomputed
+            [`compute_stride_kinematics`][humanbody.inverse.compute_stride_kinematics] of the
             same trajectory (saves a pass when fitting many weights); its ``left_foot``
             then wins over the argument.
         initial_offsets_m: Sole offsets (4, 2) [m] of a previous fit, refined as well as
-            the grid search's best (continuation over weights, :func:`fit_tradeoff`).
+            the grid search's best (continuation over weights,
+            [`fit_tradeoff`][humanbody.fit.fit_tradeoff]).
         vertical_exponent: Fixed exponent n in (0, 3] of the vertical spring, reference
-            depth δ₀ = :data:`humanbody.contact.DEFAULT_REFERENCE_DEPTH_M` (module
+            depth δ₀ =
+            [`DEFAULT_REFERENCE_DEPTH_M`][humanbody.contact.DEFAULT_REFERENCE_DEPTH_M] (module
             docstring); 1 is the paper's linear law.
 
     Returns:
@@ -853,7 +861,7 @@ def fit_tradeoff(
     weights: Sequence[float],
     **options,
 ) -> list[ContactFit]:
-    """One :func:`fit_contact` per moment weight, in the given order.
+    """One [`fit_contact`][humanbody.fit.fit_contact] per moment weight, in the given order.
 
     The kinematics are computed once, and each fit also refines the previous weight's
     sole offsets (continuation), so that neighbouring weights do not land in unrelated

@@ -2,7 +2,8 @@
 
 The equations of motion M(q)·a + b(q, v) = τ + Σ Jᵀf are solved for ``a`` by Pinocchio's
 articulated-body algorithm (``pin.aba``; Featherstone, *Rigid Body Dynamics Algorithms*,
-2008, ch. 7). The contact forces f are the spring-dampers of :mod:`humanbody.contact`
+2008, ch. 7). The contact forces f are the spring-dampers of
+[`humanbody.contact`][humanbody.contact]
 (eqs. 1–2 of the paper) at the sole points; the joint torques τ are the sum of passive
 joint springs and prescribed actuation. The floating root (planar or free-flyer) is never
 actuated: drives act on named one-DoF (revolute) joints only.
@@ -30,11 +31,12 @@ same from world positions, and ``tests/test_forward.py`` checks the two agree). 
 moves in the world XY plane (planar root, revolute joints about Z, points at z = 0 of their
 joints) takes a planar path with the same arithmetic less its exact zeros: the law and the
 kinematics in one pass, a point above the ground costing one height, compiled
-(:mod:`humanbody._kernels`; ``tests/test_kernels.py`` checks it against
-:func:`~humanbody.contact.step_contact_forces` and ``tests/test_forward.py`` checks the
+(`humanbody._kernels`; ``tests/test_kernels.py`` checks it against
+[`step_contact_forces`][humanbody.contact.step_contact_forces] and ``tests/test_forward.py`` checks
+the
 path against the straightforward per-frame one). ABA runs in Pinocchio's WORLD convention,
 which gives the same accelerations to rounding and is ≈ 0.3 µs faster per call. Many
-rollouts at once: :func:`humanbody.batch.simulate_batch`.
+rollouts at once: [`humanbody.batch.simulate_batch`][humanbody.batch.simulate_batch].
 
 Integrators (fixed step h, on the configuration manifold with ``pin.integrate``):
 
@@ -50,7 +52,8 @@ Integrators (fixed step h, on the configuration manifold with ``pin.integrate``)
 
 Actuation is evaluated at each stage's own time and state: t for semi-implicit Euler;
 t, t + h/2, t + h/2, t + h for RK4, whose last stage therefore already sees a
-:class:`StepTorque` switch that falls on the next step boundary (an O(h) velocity offset
+[`StepTorque`][humanbody.forward.StepTorque] switch that falls on the next step boundary (an O(h)
+velocity offset
 of h·Δτ/(6·I) per switch, as for any discontinuity inside a step).
 
 Contact anchors are state (the touchdown x₀ of each point). Both integrators update them
@@ -59,8 +62,9 @@ its three later stages on copies of the contact state, so a trial stage below th
 never creates or moves an anchor.
 
 Divergence. After each step the velocity is checked: a non-finite value, or a Euclidean
-norm of v above :data:`DIVERGENCE_SPEED` (m/s and rad/s together), raises
-:class:`~humanbody.exceptions.SimulationError` naming the time, the offending coordinate
+norm of v above [`DIVERGENCE_SPEED`][humanbody.forward.DIVERGENCE_SPEED] (m/s and rad/s together),
+raises
+[`SimulationError`][humanbody.exceptions.SimulationError] naming the time, the offending coordinate
 and a step size that would likely be stable; a simulation never returns NaN.
 """
 
@@ -218,7 +222,8 @@ class PDTorque:
     """A PD controller on any scalar function of the state.
 
     τ = sign·(−k_p·(s − s*) − k_d·ṡ), with (s, ṡ) = ``signal(q, v)``. With ``sign = +1`` and
-    ``signal`` = the joint's own angle this is a :class:`PassiveJoint`. A stance-hip PD on
+    ``signal`` = the joint's own angle this is a [`PassiveJoint`][humanbody.forward.PassiveJoint].
+    A stance-hip PD on
     trunk pitch uses ``signal=planar_root_pitch`` and ``sign=-1``: the hip torque acts on
     the thigh, its reaction −τ on the pelvis.
 
@@ -268,8 +273,9 @@ class JointDrive:
 
     Attributes:
         passive: Spring-damper, or ``None``.
-        actuation: ``f(t_s, q, v) -> torque [N·m]`` (:class:`StepTorque`,
-            :class:`ConstantTorque`, :class:`PDTorque` or any callable), or ``None``.
+        actuation: ``f(t_s, q, v) -> torque [N·m]`` ([`StepTorque`][humanbody.forward.StepTorque],
+            [`ConstantTorque`][humanbody.forward.ConstantTorque],
+            [`PDTorque`][humanbody.forward.PDTorque] or any callable), or ``None``.
     """
 
     passive: PassiveJoint | None = None
@@ -425,7 +431,7 @@ def _make_contact_step(
     of ``data.v[j]`` and of its own ``fext[j]``, which Pinocchio writes and reads in place:
     reading one costs a ``tolist`` (≈ 0.1 µs) where fetching ``data.oMi[j]`` anew costs
     ≈ 0.7 µs and ``.homogeneous`` ≈ 0.9 µs more (``docs/performance.md``). A body that
-    moves in the XY plane takes the planar path (:func:`_moves_in_the_xy_plane`).
+    moves in the XY plane takes the planar path (`_moves_in_the_xy_plane`).
     """
     order = [i for _, points in geometry.joints for i, *_ in points]
     # The fused planar law is the paper's linear spring; a power-law spring takes the
@@ -443,11 +449,12 @@ def _make_contact_step(
 def _make_planar_contact_step(model, data, geometry, params):
     """The planar contact step: one ``forwardKinematics``, then the compiled law.
 
-    The law of :func:`~humanbody.contact.step_contact_forces`, fused with the feet's
-    kinematics and compiled (:func:`humanbody._kernels.planar_feet_contact`). The kernel
+    The law of [`step_contact_forces`][humanbody.contact.step_contact_forces], fused with the
+    feet's
+    kinematics and compiled (`humanbody._kernels.planar_feet_contact`). The kernel
     reads the feet's placements and twists straight from Pinocchio's ``data.oMi`` and
     ``data.v`` and writes the feet's wrenches straight into ``fext``, through numpy views
-    of their memory (:class:`_FootArrays`). The closure returns the point forces, a copy,
+    of their memory (`_FootArrays`). The closure returns the point forces, a copy,
     or ``None`` with ``record=False``: only ``fext`` is needed to step.
     """
     forward_kinematics = pin.forwardKinematics
@@ -496,7 +503,7 @@ class _FootArrays:
     bytes), Motion and Force (48 bytes), so when the foot joints' rows are evenly spaced
     one strided numpy view covers them all and the kernel reads and writes Pinocchio's
     memory with no copy. The layout is checked here against Pinocchio's own per-joint
-    views; where it does not hold (``aliased`` is False), :meth:`read` and :meth:`write`
+    views; where it does not hold (``aliased`` is False), `read` and `write`
     copy through buffers instead.
     """
 
@@ -678,7 +685,8 @@ def compute_contact_fext(
     """Contact forces at (q, v) as Pinocchio's joint-local ``fext``; updates the state.
 
     Runs ``pin.forwardKinematics(model, data, q, v)``. **``contact_state`` is updated in
-    place** (anchors at touchdown, as :func:`~humanbody.contact.step_contact_forces`).
+    place** (anchors at touchdown, as
+    [`step_contact_forces`][humanbody.contact.step_contact_forces]).
 
     Args:
         body_model: The body.
@@ -1023,7 +1031,7 @@ def _run_semi_implicit_euler(run: _Run, q: np.ndarray, v: np.ndarray):
     ``forwardKinematics``), one ``aba`` with the preallocated ``fext``, then v ← v + a·h
     and q ← q ⊕ v·h with array-by-array ufuncs into buffers (a Python float operand costs
     numpy ≈ 0.2 µs more per call). The contact forces and copies of the torques are made
-    at recorded steps only. The arithmetic is that of :func:`_make_dynamics`, so the
+    at recorded steps only. The arithmetic is that of `_make_dynamics`, so the
     trajectory is the same to the last bit whatever ``record_every``.
     """
     (body_model, data, steps, dt_s, record_every, contact, geometry, state, passive,
@@ -1084,11 +1092,12 @@ def _run_semi_implicit_euler(run: _Run, q: np.ndarray, v: np.ndarray):
     return records, time.perf_counter() - start
 
 
-#: The most steps :func:`simulate` takes unless told otherwise: 2·10⁷ steps are about
-#: 2–3 minutes of a planar model with contact (10⁴ s of walking at dt = 0.5 ms).
+#: The most steps [`simulate`][humanbody.forward.simulate] takes unless told otherwise:
+#: 2·10⁷ steps are about 2–3 minutes of a planar model with contact (10⁴ s of walking at
+#: dt = 0.5 ms).
 MAX_STEPS = 20_000_000
-#: The largest record :func:`simulate` keeps unless told otherwise [bytes]: 2 GiB, a
-#: tenth of this project's machines' memory.
+#: The largest record [`simulate`][humanbody.forward.simulate] keeps unless told otherwise
+#: [bytes]: 2 GiB, a tenth of this project's machines' memory.
 MAX_RECORD_BYTES = 2 * 1024**3
 
 
@@ -1140,16 +1149,21 @@ def simulate(
         dt_s: Step size in [s], > 0.
         contact: Ground contact constants, or ``None`` for no ground. Every point starts
             out of contact (no anchor).
-        drives: Joint name → :class:`PassiveJoint`, an actuation ``f(t_s, q, v) -> τ``
-            (:class:`StepTorque`, :class:`ConstantTorque`, :class:`PDTorque`, …) or a
-            :class:`JointDrive` with both. Joints not listed get zero torque. One-DoF
+        drives: Joint name → [`PassiveJoint`][humanbody.forward.PassiveJoint], an actuation
+            ``f(t_s, q, v) -> τ``
+            ([`StepTorque`][humanbody.forward.StepTorque],
+            [`ConstantTorque`][humanbody.forward.ConstantTorque],
+            [`PDTorque`][humanbody.forward.PDTorque], …) or a
+            [`JointDrive`][humanbody.forward.JointDrive] with both. Joints not listed get zero
+            torque. One-DoF
             joints only: the root is never actuated.
-        integrator: One of :data:`INTEGRATORS`.
+        integrator: One of [`INTEGRATORS`][humanbody.forward.INTEGRATORS].
         record_every: Keep every n-th step (including step 0), >= 1.
-        max_steps: Refuse more steps than this (:data:`MAX_STEPS`): a bound on the run time
+        max_steps: Refuse more steps than this ([`MAX_STEPS`][humanbody.forward.MAX_STEPS]): a
+            bound on the run time
             (about 7 µs a step), checked before the first step.
         max_memory_bytes: Refuse a record estimated larger than this
-            (:data:`MAX_RECORD_BYTES`); ``record_every`` thins it.
+            ([`MAX_RECORD_BYTES`][humanbody.forward.MAX_RECORD_BYTES]); ``record_every`` thins it.
 
     Returns:
         The sampled trajectory with timings.

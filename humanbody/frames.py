@@ -18,8 +18,10 @@ Conventions (fixed for the whole project):
                                          @ rotation_child_scs_to_child_acs
 
   where ``rotation_child_acs_to_parent_acs`` comes from landmarks known in both ACS
-  (:func:`relative_rotation_from_landmarks`) and each SCS ↔ ACS rotation from
-  :func:`build_segment_frame` applied to landmarks given in that ACS.
+  ([`relative_rotation_from_landmarks`][humanbody.frames.relative_rotation_from_landmarks]) and
+  each SCS ↔ ACS rotation from
+  [`build_segment_frame`][humanbody.frames.build_segment_frame] applied to landmarks given in that
+  ACS.
 
 Default neutral orientation of the shipped model: no landmark table of Young et al. (1983)
 is available to this package, so in the anatomical standing posture all SCS are parallel
@@ -148,7 +150,7 @@ def solve_wahba_with_diagnostics(
 ) -> WahbaSolution:
     """Solve Wahba's problem and return the rotation with its residual and singular values.
 
-    See :func:`solve_wahba` for the method, arguments and errors.
+    See [`solve_wahba`][humanbody.frames.solve_wahba] for the method, arguments and errors.
     """
     return _wahba(vectors_a, vectors_b, weights, ("vectors_a", "vectors_b"))
 
@@ -173,7 +175,7 @@ def solve_wahba(vectors_a: object, vectors_b: object, weights: object = None) ->
     Raises:
         InputError: On wrong shapes, non-finite values, invalid weights, or fewer than two
             non-collinear vectors (second singular value of B at most
-            :data:`RANK_TOLERANCE` times the first).
+            [`RANK_TOLERANCE`][humanbody.frames.RANK_TOLERANCE] times the first).
     """
     return np.array(solve_wahba_with_diagnostics(vectors_a, vectors_b, weights).rotation)
 
@@ -284,7 +286,7 @@ def relative_rotation_from_landmarks(
     come from the positions directly: both sets are first centred on their weighted
     centroids (the optimal translation for any rotation), then Wahba's problem is solved on
     the centred points. This is the Kabsch (1976, Acta Cryst. A32:922-923) form of
-    :func:`solve_wahba`. It needs at least three non-collinear landmarks.
+    [`solve_wahba`][humanbody.frames.solve_wahba]. It needs at least three non-collinear landmarks.
 
     Args:
         landmarks_in_parent_m: Landmarks (n, 3) in the parent frame (e.g. its ACS) [m].
@@ -295,7 +297,8 @@ def relative_rotation_from_landmarks(
         Rotation (3, 3) with p_parent − c_parent ≈ R (p_child − c_child), c the centroids.
 
     Raises:
-        InputError: As :func:`solve_wahba`, naming the landmark arguments.
+        InputError: As [`solve_wahba`][humanbody.frames.solve_wahba], naming the landmark
+            arguments.
     """
     names = ("landmarks_in_child_m", "landmarks_in_parent_m")
     child = finite_array(names[0], landmarks_in_child_m, (None, 3))
@@ -364,7 +367,8 @@ def euler_zxy_to_rotation(angles_rad: object) -> np.ndarray:
 
 
 def rotation_to_euler_zxy(rotation_child_to_parent: object) -> np.ndarray:
-    """Angles (α, β, γ) [rad] of :func:`euler_zxy_to_rotation`, the inverse map.
+    """Angles (α, β, γ) [rad] of [`euler_zxy_to_rotation`][humanbody.frames.euler_zxy_to_rotation],
+    the inverse map.
 
     α, γ ∈ (−π, π], β ∈ [−π/2, π/2]. From R = Rz Rx Ry: R[2,1] = sin β,
     (R[0,1], R[1,1]) = cos β (−sin α, cos α), (R[2,0], R[2,2]) = cos β (−sin γ, cos γ).

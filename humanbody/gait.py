@@ -11,7 +11,8 @@ lengths in [m], forces in [N], moments in [N·m]. The lab frame is Winter's: x f
 the right), which is the world frame of the project.
 
 Only the right leg was measured. The left leg follows from the usual assumption of
-bilateral symmetry: it is the right leg half a stride later (:func:`shift_half_stride`).
+bilateral symmetry: it is the right leg half a stride later
+([`shift_half_stride`][humanbody.gait.shift_half_stride]).
 """
 
 from __future__ import annotations
@@ -250,7 +251,7 @@ class Reactions:
     The centre of pressure is NaN wherever the vertical ground force is zero (the CSV holds
     0 there, which is a valid lab x): NaN rather than a masked array so that any accidental
     use shows up as NaN downstream, while numpy, scipy and Pinocchio code keeps working on
-    plain arrays. :attr:`force_plate_loaded` gives the mask. Winter's table has no force
+    plain arrays. `force_plate_loaded` gives the mask. Winter's table has no force
     after frame 69, also after the heel contact at frame 97 (the next stance is not in it).
 
     Attributes:
@@ -392,7 +393,7 @@ class GaitPhases:
 
         Args:
             events: Measured events of the reference foot.
-            name: Label stored in :attr:`name`.
+            name: Label stored in `name`.
         """
         stance = events.stance_pct
         return cls(name, stance - 50.0, 50.0, stance)
@@ -416,7 +417,7 @@ class GaitPhases:
         """The half-open intervals ``[start, end)`` [%] that make up ``phase``.
 
         Args:
-            phase: One of :data:`PHASE_NAMES`.
+            phase: One of [`PHASE_NAMES`][humanbody.gait.PHASE_NAMES].
         """
         one_of("phase", phase, PHASE_NAMES)
         first = (0.0, self.opposite_toe_off_pct)
@@ -431,7 +432,8 @@ class GaitPhases:
         }[phase]
 
     def mask(self, cycle_pct: object, phase: str) -> np.ndarray:
-        """Boolean mask of ``phase`` over ``cycle_pct``; see :func:`phase_mask`."""
+        """Boolean mask of ``phase`` over ``cycle_pct``; see
+        [`phase_mask`][humanbody.gait.phase_mask]."""
         return phase_mask(self, cycle_pct, phase)
 
 
@@ -451,7 +453,7 @@ def phase_mask(phases: GaitPhases, cycle_pct: object, phase: str) -> np.ndarray:
     Args:
         phases: Timing of the phases.
         cycle_pct: Percent of the gait cycle [%], any shape.
-        phase: One of :data:`PHASE_NAMES`.
+        phase: One of [`PHASE_NAMES`][humanbody.gait.PHASE_NAMES].
 
     Returns:
         Boolean array of the shape of ``cycle_pct``.
@@ -1034,7 +1036,7 @@ def load_winter(directory: str | os.PathLike[str] | Traversable | None = None) -
             (``winter_A1_raw_markers.csv``, ...); ``None`` for the package copy.
 
     Returns:
-        The trial; see :class:`WinterGait`.
+        The trial; see [`WinterGait`][humanbody.gait.WinterGait].
 
     Raises:
         DataError: A file or column missing or malformed; the message names both.

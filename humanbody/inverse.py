@@ -13,17 +13,19 @@ joint torque is the moment about +Z of the parent on the child, which is exactly
 
 The ground reactions come from one of:
 
-* the soft contact of :mod:`humanbody.contact` (the paper's equations 1 and 2) at the four
+* the soft contact of [`humanbody.contact`][humanbody.contact] (the paper's equations 1 and 2) at
+  the four
   sole points of each foot, optionally displaced in the foot SCS by ``sole_offsets_m``;
-* a trial's measured ground reactions (``measured_grf``, a :class:`~humanbody.trial.Trial`
-  or its per-foot :class:`~humanbody.trial.FootReaction`), each foot's force at its
-  centre of pressure with its free moment (:func:`compute_measured_reactions`), which
+* a trial's measured ground reactions (``measured_grf``, a [`Trial`][humanbody.trial.Trial]
+  or its per-foot [`FootReaction`][humanbody.trial.FootReaction]), each foot's force at its
+  centre of pressure with its free moment
+  ([`compute_measured_reactions`][humanbody.inverse.compute_measured_reactions]), which
   checks the model, the trajectory and the signs independently of any contact model;
 * nothing (``contact=None`` and ``measured_grf=None``): the root residual then carries the
   whole ground reaction.
 
 Two choices beyond the paper, both about the stride being one of a periodic walk
-(:func:`compute_stride_kinematics`):
+([`compute_stride_kinematics`][humanbody.inverse.compute_stride_kinematics]):
 
 * **Warm-up stride.** A contact spring is anchored at touchdown, and the left foot touched
   down before the first sample (at 50 % of the previous stride). When the trajectory spans
@@ -45,7 +47,8 @@ Two choices beyond the paper, both about the stride being one of a periodic walk
   The centre of pressure is reported where the forces act on the model.
 
 How a dataset's reactions are made (Winter's half-stride left foot, for one) is its
-loader's business (:mod:`humanbody.io.winter`, :mod:`humanbody.io.opensim_trial`).
+loader's business ([`humanbody.io.winter`][humanbody.io.winter],
+[`humanbody.io.opensim_trial`][humanbody.io.opensim_trial]).
 """
 
 from __future__ import annotations
@@ -298,7 +301,7 @@ def _spans_one_cycle(cycle_pct: np.ndarray) -> bool:
 
 
 def _sagittal_chain(body: BodyModel) -> PlanarChain:
-    """The structure the kinematics below rely on (that of :func:`load_model`)."""
+    """The structure the kinematics below rely on (that of `load_model`)."""
     chain = body.planar_chain
     missing = [name for name in JOINT_NAMES if name not in chain.joint_ids]
     if missing or len(chain.joint_ids) != len(JOINT_NAMES) + 2:  # + universe and root
@@ -319,7 +322,7 @@ def _compute_joint_motion(
 ) -> dict[int, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """World motion of every joint frame over all samples: Pinocchio's forward kinematics
     (``data.oMi``, ``getVelocity(..., LOCAL_WORLD_ALIGNED)``) for a planar chain, as one
-    compiled loop over the samples (:func:`humanbody._kernels.planar_chain_motion`).
+    compiled loop over the samples (`humanbody._kernels.planar_chain_motion`).
 
     In the plane a point is the complex number x + i·y and a rotation by φ is e^{iφ}. A
     child frame sits at o_child = o_parent + d, d = e^{iφ_parent}·t (t its placement
@@ -673,14 +676,15 @@ def inverse_dynamics(
     """Joint torques and root residual of a motion, with ground reactions on both feet.
 
     Args:
-        body: A planar model (:func:`humanbody.load_model`).
+        body: A planar model (`humanbody.load_model`).
         trajectory: The motion (q, v, a).
         contact: Soft-contact constants; mutually exclusive with ``measured_grf``.
         sole_offsets_m: Offsets of the 4 sole points (heel → toe) in the foot SCS [m],
             shape (4, 2) for (x, y) or (4,) for y only; the same on both feet.
         measured_grf: A trial (its measured reactions) or a mapping ``"right"``/``"left"`` →
-            :class:`~humanbody.trial.FootReaction`: apply the measured reactions
-            (:func:`compute_measured_reactions`) instead of a contact model.
+            [`FootReaction`][humanbody.trial.FootReaction]: apply the measured reactions
+            ([`compute_measured_reactions`][humanbody.inverse.compute_measured_reactions]) instead
+            of a contact model.
         left_foot: ``"model"`` (default) or ``"shifted_right"`` (module docstring).
         periodic: Warm-up stride for the contact anchors; default when the trajectory
             spans one cycle.

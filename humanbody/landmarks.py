@@ -8,14 +8,14 @@ metatarsophalangeal joint, and the pelvis's pitch.
 * **Segment pitches.** A thigh or shank SCS has its Y axis from the distal to the proximal
   joint centre (Dumas 2007), so its pitch is the angle of that line in the plane − 90°.
   The foot SCS of this package has its X axis along the sole (heel → toe,
-  :class:`~humanbody.anthropometry.FootGeometry`), so the foot's pitch is the angle of the
+  [`FootGeometry`][humanbody.anthropometry.FootGeometry]), so the foot's pitch is the angle of the
   heel → toe line.
 * **The two hips.** The planar model has one hip point for both legs; in a 3-D trial the
   two hip centres project to different sagittal points as the pelvis tilts, lists and
   turns. The model's hip is their midpoint, and each leg hangs from it at its own measured
   angles, so each leg's chain is displaced by half the hips' separation (reported as
   ``hip_separation_m``); the measured reactions are applied relative to the measured feet
-  (:class:`~humanbody.trial.FootPose`), so the lever arms about the joints do not carry
+  ([`FootPose`][humanbody.trial.FootPose]), so the lever arms about the joints do not carry
   that displacement.
 * **Lengths.** Thigh and shank lengths are the medians over the frames of the projected
   joint-centre distances, so that the planar chain reaches where the projected joints
@@ -180,15 +180,17 @@ def trajectory_from_landmarks(
     """q, v and a of the planar model from per-frame landmarks (module docstring).
 
     Args:
-        body: A planar model (:func:`humanbody.load_model`), built with the lengths the
-            landmarks give (:func:`compute_segment_lengths`).
+        body: A planar model (`humanbody.load_model`), built with the lengths the
+            landmarks give
+            ([`compute_segment_lengths`][humanbody.landmarks.compute_segment_lengths]).
         time_s: Frame times [s], (n,), strictly increasing.
         landmarks_m: ``{side}_{hip,knee,ankle,heel,toe,mtp}`` → world positions [m],
             (n, 2) or (n, 3) (only x and y are used).
         pelvis_pitch_rad: The pelvis SCS's rotation about +Z [rad], (n,).
         cycle_pct: Percent of the gait cycle of each frame; default time as a percent of
             the record (0 → 100).
-        sole_line_angle_rad: As :func:`compute_segment_pitches`.
+        sole_line_angle_rad: As
+            [`compute_segment_pitches`][humanbody.landmarks.compute_segment_pitches].
     Returns:
         The trajectory (with the links' world pitches) and diagnostics:
         ``hip_separation_max_m`` (the largest distance between the two hips' projections)

@@ -1,7 +1,8 @@
 """Load the body into Pinocchio.
 
 World frame (the same as Winter's lab frame): X forward, Y up, Z to the subject's right,
-gravity (0, −9.81, 0) m/s². Pinocchio's default gravity is along −Z; :func:`load_model`
+gravity (0, −9.81, 0) m/s². Pinocchio's default gravity is along −Z;
+[`load_model`][humanbody.model.load_model]
 sets it along −Y.
 
 Bases:
@@ -53,10 +54,10 @@ OUT_OF_PLANE_JOINTS = tuple(
 _REQUIRED_LINKS = ("pelvis", *(f"{s}_{seg}" for s in SIDES for seg in ("thigh", "shank", "foot")))
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 #: Relative tolerance of the inertia checks, on the largest principal moment. The URDF
-#: stores 10 significant digits (:mod:`humanbody.urdf`): rounding moves a principal moment
-#: by ~1e-10 of the largest, so 1e-7 passes any rounded file yet refuses a tensor whose
-#: moments violate the triangle inequality by more than a rounding (a flat plate is the
-#: limit, A + B = C exactly; no body segment comes near it).
+#: stores 10 significant digits ([`humanbody.urdf`][humanbody.urdf]): rounding moves a
+#: principal moment by ~1e-10 of the largest, so 1e-7 passes any rounded file yet refuses
+#: a tensor whose moments violate the triangle inequality by more than a rounding (a flat
+#: plate is the limit, A + B = C exactly; no body segment comes near it).
 INERTIA_RTOL = 1e-7
 
 
@@ -133,7 +134,7 @@ class BodyModel:
     """A Pinocchio model of the body with the names a user needs.
 
     The model is read-only by convention; make scratch memory with ``model.createData()``
-    (or :meth:`create_data`).
+    (or `create_data`).
 
     Attributes:
         model: The ``pinocchio.Model``.
@@ -191,7 +192,8 @@ class BodyModel:
 
     @functools.cached_property
     def planar_chain(self) -> PlanarChain:
-        """The model's structure as arrays (:class:`PlanarChain`), read on first use.
+        """The model's structure as arrays ([`PlanarChain`][humanbody.model.PlanarChain]), read on
+        first use.
 
         Raises:
             ModelError: The model is not a planar chain (a free-flyer or fixed base).
@@ -238,7 +240,8 @@ def check_urdf_inertials(text: str) -> None:
     URDF parsers turn a non-numeric mass such as ``"abc"`` into 0 without a word) and a
     finite, symmetric inertia tensor that is positive definite and whose principal moments
     satisfy the triangle inequality A + B >= C (a mass distribution's moments do: C = ∫
-    (x² + y²) dm <= A + B = ∫ (x² + y² + 2z²) dm), both within :data:`INERTIA_RTOL` of the
+    (x² + y²) dm <= A + B = ∫ (x² + y² + 2z²) dm), both within
+    [`INERTIA_RTOL`][humanbody.model.INERTIA_RTOL] of the
     largest moment. Links without an inertial (frames) are massless and fine.
 
     Raises:
@@ -285,8 +288,8 @@ def load_model(
     """Build the Pinocchio model of a body.
 
     Args:
-        path_or_subject: A URDF file written by :func:`humanbody.write_urdf`, or a
-            :class:`Subject` (its URDF is built in memory).
+        path_or_subject: A URDF file written by `humanbody.write_urdf`, or a
+            [`Subject`][humanbody.model.Subject] (its URDF is built in memory).
         base: ``"planar"`` (sagittal plane), ``"free-flyer"`` or ``"fixed"``.
         sagittal: Lock the out-of-plane joints at 0; default true for the planar base
             (which cannot move out of the plane anyway) and false otherwise.
@@ -298,7 +301,7 @@ def load_model(
     Raises:
         ModelError: The file is missing or malformed, lacks a link or joint the body
             needs, or has a link inertial that is no rigid body
-            (:func:`check_urdf_inertials`).
+            ([`check_urdf_inertials`][humanbody.model.check_urdf_inertials]).
     """
     if base not in BASES:
         raise InputError(f"base must be one of {', '.join(BASES)}, got {base!r}")

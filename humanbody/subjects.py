@@ -54,7 +54,7 @@ def winter_subject(bsip: str = "dumas2007") -> Subject:
 
     Args:
         bsip: ``"dumas2007"`` (default) or ``"winter1990"`` for Winter's own leg segment
-            parameters (see :class:`humanbody.anthropometry.Subject`).
+            parameters (see [`humanbody.anthropometry.Subject`][humanbody.anthropometry.Subject]).
     """
     from .gait import load_winter
 

@@ -24,11 +24,13 @@ samples, 69 intervals at 69.9 Hz):
   of A.3's ω and α. So the velocities and accelerations are Winter's own (his finite
   differences of filtered markers); nothing is smoothed or differentiated again here.
 * **Left leg**: the right leg's segment pitches, ω and α shifted by half a stride
-  (34.5 frames, periodic cubic spline: :func:`humanbody.gait.shift_half_stride`), by the
+  (34.5 frames, periodic cubic spline:
+  [`humanbody.gait.shift_half_stride`][humanbody.gait.shift_half_stride]), by the
   usual assumption of bilateral symmetry — only the right leg was measured.
 
 The chain has fixed segment lengths (the medians over the stance, see
-:mod:`humanbody.subjects`) while the markers' distances vary by skin motion, so the model's
+[`humanbody.subjects`][humanbody.subjects]) while the markers' distances vary by skin motion, so
+the model's
 ankle is not exactly at the ankle marker (a few mm to 2 cm); the contact tuning absorbs the
 feet's height with its ground height and sole offsets.
 """
@@ -150,7 +152,7 @@ def winter_stride_trajectory(body: BodyModel, gait: WinterGait | None = None) ->
     """q, v and a of the planar model over Winter's stride (frames 28 → 97).
 
     Args:
-        body: A planar model (:func:`humanbody.load_model` with ``base="planar"``).
+        body: A planar model (`humanbody.load_model` with ``base="planar"``).
         gait: Winter's data; default the packaged copy.
 
     Returns:

@@ -1,15 +1,21 @@
 """A recorded walking trial: the one type every algorithm takes, whatever the source.
 
-A :class:`Trial` holds the planar model's motion (:class:`~humanbody.trajectory.Trajectory`:
+A [`Trial`][humanbody.trial.Trial] holds the planar model's motion
+([`Trajectory`][humanbody.trajectory.Trajectory]:
 q, v, a with **both legs measured independently**), the subject it was built for, per foot
-the measured ground reaction in the world frame (:class:`FootReaction`: force, centre of
-pressure, free moment), the events of each foot (:class:`FootEvents`, heel strikes and
+the measured ground reaction in the world frame ([`FootReaction`][humanbody.trial.FootReaction]:
+force, centre of
+pressure, free moment), the events of each foot ([`FootEvents`][humanbody.trial.FootEvents], heel
+strikes and
 toe-offs from that foot's vertical force) and, optionally, reference joint moments to
 compare with (e.g. OpenSim's own inverse dynamics of the same trial).
 
-Loaders build it: :func:`humanbody.io.opensim_trial.load_opensim_trial` from an OpenSim
-inverse-dynamics setup, :func:`humanbody.winter.load_winter_trial` from Winter's (1990)
-Appendix A, :meth:`Trial.from_arrays` from a user's own arrays. Nothing downstream knows
+Loaders build it:
+[`humanbody.io.opensim_trial.load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]
+from an OpenSim
+inverse-dynamics setup, `humanbody.winter.load_winter_trial` from Winter's (1990)
+Appendix A, [`Trial.from_arrays`][humanbody.trial.Trial.from_arrays] from a user's own arrays.
+Nothing downstream knows
 which.
 
 Phases (per side, from both feet's events): *stance* while the foot is loaded, *swing*

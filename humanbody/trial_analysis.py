@@ -1,10 +1,11 @@
 """Inverse dynamics and contact tuning of a recorded trial, with their metrics.
 
 The functions here are what ``humanbody inverse --opensim-setup`` and ``humanbody tune
---opensim-setup`` run; they take any :class:`~humanbody.trial.Trial`.
+--opensim-setup`` run; they take any [`Trial`][humanbody.trial.Trial].
 
 Metrics of the joint moments (against the trial's reference moments) use the keys of
-:func:`humanbody.compare.compute_metrics`: ``{joint}_moment_rmse_Nm_per_kg`` and
+[`humanbody.compare.compute_metrics`][humanbody.compare.compute_metrics]:
+``{joint}_moment_rmse_Nm_per_kg`` and
 ``{joint}_moment_r`` for the right leg, the same with a ``left_`` prefix for the left leg,
 each over that foot's stance (``phase="stance"``) or over every sample
 (``phase="whole_trial"``); and the root residual's RMS. Metrics of the ground reactions
@@ -72,7 +73,9 @@ def _inverse_options(trial: Trial) -> dict:
 
 def with_opensim_reference(trial: Trial, setup_path: str | os.PathLike[str]) -> Trial:
     """The trial with OpenSim's own inverse dynamics of its setup as reference moments,
-    run now (:func:`humanbody.io.opensim_tool.run_opensim_inverse_dynamics`; needs the
+    run now
+    ([`run_opensim_inverse_dynamics`][humanbody.io.opensim_tool.run_opensim_inverse_dynamics];
+    needs the
     ``opensim`` package)."""
     from dataclasses import replace
 
@@ -166,7 +169,8 @@ class TrialInverse:
 
 def run_trial_inverse(trial: Trial, *, body: BodyModel | None = None) -> TrialInverse:
     """Inverse dynamics of a trial with each foot's measured reaction at its centre of
-    pressure, with the free moment (:func:`humanbody.inverse.inverse_dynamics`)."""
+    pressure, with the free moment
+    ([`humanbody.inverse.inverse_dynamics`][humanbody.inverse.inverse_dynamics])."""
     if not isinstance(trial, Trial):
         raise InputError(f"trial must be a humanbody Trial, got {type(trial).__name__}")
     body = _body(trial, body)
@@ -226,10 +230,12 @@ class TrialTuning:
     """The contact tuned against a trial's measured reactions.
 
     Attributes:
-        fit: The fit (:class:`humanbody.fit.ContactFit`): constants, sole offsets, result.
+        fit: The fit ([`humanbody.fit.ContactFit`][humanbody.fit.ContactFit]): constants, sole
+            offsets, result.
         metrics: Ground reactions of both feet over their stances
-            (:func:`compute_trial_grf_metrics`) and, with reference moments, the moments
-            (:func:`compute_trial_moment_metrics`).
+            ([`compute_trial_grf_metrics`][humanbody.trial_analysis.compute_trial_grf_metrics])
+            and, with reference moments, the moments
+            ([`compute_trial_moment_metrics`][humanbody.trial_analysis.compute_trial_moment_metrics]).
     """
 
     fit: object
@@ -237,7 +243,8 @@ class TrialTuning:
 
 
 def tune_trial_contact(trial: Trial, *, body: BodyModel | None = None, **options) -> TrialTuning:
-    """Tune the soft contact (:func:`humanbody.fit.fit_contact`) against a trial's measured
+    """Tune the soft contact ([`humanbody.fit.fit_contact`][humanbody.fit.fit_contact]) against a
+    trial's measured
     reactions, both feet on their own motion; ``options`` go to ``fit_contact``."""
     from .fit import fit_contact
 

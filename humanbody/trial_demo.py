@@ -5,7 +5,8 @@ From an InverseDynamicsTool setup it writes, into one folder:
 * ``<trial>.urdf`` (+ ``meshes/unit_sphere.obj``): the subject's model;
 * ``inverse.json``, ``inverse.csv``, ``moments.sto``: inverse dynamics with each foot's
   measured reaction, compared with OpenSim's own inverse dynamics of the same setup, run
-  in the same process (:func:`humanbody.trial_analysis.with_opensim_reference`);
+  in the same process
+  ([`humanbody.trial_analysis.with_opensim_reference`][humanbody.trial_analysis.with_opensim_reference]);
 * ``tune.json``: the contact tuned on the trial, and the cross-trial test (Winter's tuned
   contact scaled by body weight);
 * ``plots/``: the joint moments against OpenSim's, the tuned contact's reactions;

@@ -5,12 +5,14 @@ models their small relative motions with passive elements. The paper therefore d
 the walk from 12 % to 50 % of the cycle (single support, Rose & Gamble's phases) with
 
 * the **stance** (right) knee and ankle **passive**: linear torsional spring-dampers
-  τ = −k·(θ − θ₀) − d·θ̇ (:class:`PassiveElastic`);
+  τ = −k·(θ − θ₀) − d·θ̇ ([`PassiveElastic`][humanbody.underactuated.PassiveElastic]);
 * the stance hip and the **swing** (left) hip, knee and ankle **actuated** by step torques:
-  n constant levels over equal parts of the interval (:class:`StepActuated`);
+  n constant levels over equal parts of the interval
+  ([`StepActuated`][humanbody.underactuated.StepActuated]);
 
 and fits the step levels and the passive k, d, θ₀ by shooting so that the joint angles
-follow Winter's. That choice is the default of :class:`UnderactuatedConfig`; any joint can
+follow Winter's. That choice is the default of
+[`UnderactuatedConfig`][humanbody.underactuated.UnderactuatedConfig]; any joint can
 be made passive or actuated by giving another mapping.
 
 **An addition to the paper's model** (on by default, ``trunk_pd=None`` removes it): the
@@ -20,19 +22,24 @@ model tracks Winter's trunk, but a 0.1 rad/s error in its initial pitch rate gro
 by 50 %). A PD on the trunk (pelvis) pitch acting through the stance hip,
 τ_hip += −(−K_p·(φ − φ*(t)) − K_d·(φ̇ − φ̇*(t))) with φ*(t) Winter's trunk angle (the
 minus: the hip torque acts on the thigh, its reaction on the pelvis), K_p = 800 N·m/rad,
-K_d = 80 N·m·s/rad (:class:`TrunkPD`), keeps it upright; the step torques are fitted on
+K_d = 80 N·m·s/rad ([`TrunkPD`][humanbody.underactuated.TrunkPD]), keeps it upright; the step
+torques are fitted on
 top of it.
 
-The simulation (:func:`humanbody.forward.simulate`) starts from Winter's state at 12 %
+The simulation ([`humanbody.forward.simulate`][humanbody.forward.simulate]) starts from Winter's
+state at 12 %
 (q, v interpolated in the cycle) with the ground contact on the **stance foot only**
 (single support: the swing foot is off the ground by definition; the model's swing foot,
 hung from the right hip marker, passes 1 cm *below* the stance foot's level at 30 %, a
-skin-marker artefact, see :mod:`humanbody.inverse`). The contact constants and the sole
-offsets are inputs; :func:`nominal_contact` gives K = 5·10⁴ N/m and D = 100 N·s/m per
+skin-marker artefact, see [`humanbody.inverse`][humanbody.inverse]). The contact constants and the
+sole
+offsets are inputs; [`nominal_contact`][humanbody.underactuated.nominal_contact] gives K = 5·10⁴
+N/m and D = 100 N·s/m per
 point with the ground at the height where the stance foot at 12 % carries the vertical
 force Winter measured there.
 
-The fit (:func:`fit_underactuated`) is a bounded least-squares shooting
+The fit ([`fit_underactuated`][humanbody.underactuated.fit_underactuated]) is a bounded
+least-squares shooting
 (``scipy.optimize.least_squares``, trust-region reflective) on the residuals
 
     r = [θ − θ_W, w_t·(φ − φ_W), w_v·(θ̇ − θ̇_W), w_v·w_t·(φ̇ − φ̇_W)]
@@ -40,33 +47,40 @@ The fit (:func:`fit_underactuated`) is a bounded least-squares shooting
 over the six joint angles θ and the trunk pitch φ at Winter's samples inside the interval
 (w_v = 0.05 s makes 1 rad/s weigh as 0.05 rad; w_t = 2). It starts from inverse-dynamics
 torques with Winter's measured ground reaction
-(:func:`humanbody.inverse.inverse_dynamics`, averaged per step interval) and passive
+([`humanbody.inverse.inverse_dynamics`][humanbody.inverse.inverse_dynamics], averaged per step
+interval) and passive
 constants fitted to them by linear least squares; further starts perturb them. Dampings
 are bounded ≥ 0 and below I/h, half the damping the explicit step can take on the segment
 of inertia I that the joint moves. The finite-difference Jacobian (one rollout per
-parameter) is one :func:`humanbody.batch.simulate_batch` call: each column's parameters
+parameter) is one [`humanbody.batch.simulate_batch`][humanbody.batch.simulate_batch] call: each
+column's parameters
 are one rollout, the step levels, springs and trunk PD one vectorised torque function
 over the batch. The batch integrates with semi-implicit Euler on a planar body only, and
 a batch stops at its first diverged rollout; with ``integrator="rk4"``, a body the batch
 does not take, or a Jacobian with a diverged column, the columns run one ``simulate``
 each on a process pool instead (the same columns, to rounding).
 
-Beyond the paper, :meth:`UnderactuatedConfig.stride` fits the whole stride with the same
+Beyond the paper,
+[`UnderactuatedConfig.stride`][humanbody.underactuated.UnderactuatedConfig.stride] fits the whole
+stride with the same
 machinery (every joint a step torque, knees and ankles with a parallel spring, both feet
 in contact, the trunk PD shared by the stance hips) over a growing horizon
 (``_fit_by_stages``); see ``docs/forward.md``.
 
 Angles are compared with the model's reference trajectory
-(:func:`humanbody.trajectory.winter_stride_trajectory`: joint angles from Winter's A.3
+([`humanbody.trajectory.winter_stride_trajectory`][humanbody.trajectory.winter_stride_trajectory]:
+joint angles from Winter's A.3
 segment angles, the pelvis pitch symmetrised over the half stride), torques with Winter's
 A.5 moments (the right leg; the left leg's are the right's half a stride later). The
 paper's figure 6 compares with Chapman (2008), which is not available here.
 
 **Any trial.** Everything above that is Winter's (the measured reactions of the initial
 guess and of the nominal ground, the stride's stance gates, the moments of the metrics) is
-read from a :class:`~humanbody.trial.Trial` (``trial=``); without one the functions load
-Winter's stride (:func:`humanbody.io.winter.load_winter_trial`), and only then.
-:func:`trial_single_support` places a trial's own single support (the other foot's
+read from a [`Trial`][humanbody.trial.Trial] (``trial=``); without one the functions load
+Winter's stride ([`humanbody.io.winter.load_winter_trial`][humanbody.io.winter.load_winter_trial]),
+and only then.
+[`trial_single_support`][humanbody.underactuated.trial_single_support] places a trial's own single
+support (the other foot's
 toe-off to its heel strike) in the stance leg's gait cycle, so that the same fit runs from
 the trial's state at the window's start against its angles, velocities and reference
 moments (``humanbody simulate --opensim-setup``).
@@ -266,8 +280,10 @@ class UnderactuatedConfig:
     right leg in stance.
 
     Attributes:
-        joints: Role → :class:`StepActuated` or :class:`PassiveElastic`, one entry for
-            each of :data:`ROLES` (single support) or of :data:`STRIDE_ROLES` (a stride:
+        joints: Role → [`StepActuated`][humanbody.underactuated.StepActuated] or
+            [`PassiveElastic`][humanbody.underactuated.PassiveElastic], one entry for
+            each of [`ROLES`][humanbody.underactuated.ROLES] (single support) or of
+            [`STRIDE_ROLES`][humanbody.underactuated.STRIDE_ROLES] (a stride:
             joints named by side).
         trunk_pd: The trunk PD, or ``None`` for the paper's pure model.
         stance_side: The stance leg of single support, ``"right"`` or ``"left"``.
@@ -521,10 +537,11 @@ def build_contact_body(
 ) -> BodyModel:
     """A copy of the body whose contact points are those of ``sides``, moved by offsets.
 
-    :func:`humanbody.forward.simulate` puts the contact on every point of
+    [`humanbody.forward.simulate`][humanbody.forward.simulate] puts the contact on every point of
     ``body.contact_frame_ids``; this copy keeps only the feet that may touch the ground
     and moves each sole point by its (x, y) offset in the foot SCS (as
-    :func:`humanbody.fit.fit_contact` tunes them). The original model is not changed.
+    [`humanbody.fit.fit_contact`][humanbody.fit.fit_contact] tunes them). The original model is not
+    changed.
 
     Args:
         body: The body.
@@ -565,7 +582,8 @@ def build_contact_body(
 
 
 def _winter_trial(body: BodyModel, gait: WinterGait | None = None) -> Trial:
-    """Winter's stride as a trial (:func:`humanbody.io.winter.load_winter_trial`), loaded
+    """Winter's stride as a trial
+    ([`humanbody.io.winter.load_winter_trial`][humanbody.io.winter.load_winter_trial]), loaded
     only when no trial is given."""
     from .io.winter import load_winter_trial
 
@@ -574,8 +592,8 @@ def _winter_trial(body: BodyModel, gait: WinterGait | None = None) -> Trial:
 
 def _resolve_trial(body: BodyModel, trial: object, gait: object = None) -> Trial:
     """The trial to compare with: the one given, else Winter's stride (loaded now). A
-    :class:`~humanbody.gait.WinterGait` (as ``gait=`` or in place of the trial) is still
-    taken, with a :class:`DeprecationWarning`, as ``load_winter_trial(body, gait)``."""
+    [`WinterGait`][humanbody.gait.WinterGait] (as ``gait=`` or in place of the trial) is still
+    taken, with a `DeprecationWarning`, as ``load_winter_trial(body, gait)``."""
     if isinstance(trial, WinterGait):
         trial, gait = None, trial if gait is None else gait
     if gait is not None:
@@ -631,7 +649,8 @@ def _vertical_loads(trial: Trial) -> tuple[np.ndarray, dict[str, np.ndarray]]:
 
 @dataclass(frozen=True, eq=False)
 class TrialWindow:
-    """A trial's single support of one leg, ready for :func:`fit_underactuated`.
+    """A trial's single support of one leg, ready for
+    [`fit_underactuated`][humanbody.underactuated.fit_underactuated].
 
     Attributes:
         trial: The trial, its trajectory's ``cycle_pct`` the stance leg's gait cycle (below).
@@ -753,11 +772,14 @@ def nominal_contact(
         stance_side: The loaded foot.
         at_pct: Where [%].
         trial: The trial whose reaction sets the load; default Winter's stride
-            (:func:`humanbody.io.winter.load_winter_trial`, loaded only then).
+            ([`humanbody.io.winter.load_winter_trial`][humanbody.io.winter.load_winter_trial],
+            loaded only then).
         stiffness_N_per_m: K_x = K_y per point [N/m].
         damping_Ns_per_m: D_x = D_y per point [N·s/m].
-        sole_offsets_m: Sole offsets (:func:`build_contact_body`).
-        friction_coefficient: μ of the slipping anchor (:class:`ContactParams`), or
+        sole_offsets_m: Sole offsets
+            ([`build_contact_body`][humanbody.underactuated.build_contact_body]).
+        friction_coefficient: μ of the slipping anchor
+            ([`ContactParams`][humanbody.underactuated.ContactParams]), or
             ``None`` for the paper's pure anchored spring.
         gait: Deprecated: Winter's tables, taken as ``load_winter_trial(body, gait)``.
 
@@ -1091,8 +1113,9 @@ class _Shooting:
 
     # batched rollouts
     def batch_supported(self) -> bool:
-        """Whether :meth:`residuals_batch` applies: semi-implicit Euler on a body that
-        :func:`humanbody.batch.compute_batch_dynamics` accepts (a planar tree)."""
+        """Whether `residuals_batch` applies: semi-implicit Euler on a body that
+        [`humanbody.batch.compute_batch_dynamics`][humanbody.batch.compute_batch_dynamics] accepts
+        (a planar tree)."""
         if self.integrator != "semi-implicit-euler":
             return False
         try:
@@ -1108,7 +1131,7 @@ class _Shooting:
         return True
 
     def _batch_torques(self, params: Sequence[UnderactuatedParams]):
-        """The torques of :meth:`drives` for N parameter sets as one function
+        """The torques of `drives` for N parameter sets as one function
         ``(t, q (N, nq), v (N, nv)) -> (N, nv)``, term for term in ``simulate``'s order
         (spring, then the step level plus the gated trunk PD)."""
         pd = self.config.trunk_pd
@@ -1164,7 +1187,8 @@ class _Shooting:
     def residuals_batch(
         self, x_scaled: Sequence[np.ndarray], steps: int | None = None, num_threads: int = 1
     ) -> list[np.ndarray]:
-        """The residuals of N parameter vectors from one :func:`simulate_batch` call.
+        """The residuals of N parameter vectors from one
+        [`simulate_batch`][humanbody.underactuated.simulate_batch] call.
 
         Raises:
             SimulationError: A rollout diverged (the batch stops there).
@@ -1200,7 +1224,7 @@ def _worker_residual(task: tuple[np.ndarray, int | None]) -> np.ndarray:
 class _Evaluator:
     """Residuals and forward-difference Jacobians.
 
-    The Jacobian's columns are one batch of rollouts (:meth:`_Shooting.residuals_batch`,
+    The Jacobian's columns are one batch of rollouts (`_Shooting.residuals_batch`,
     ``n_workers`` ABA threads) when the problem allows it, else, and for a batch with a
     diverged rollout, one ``simulate`` each on a pool of ``n_workers`` processes, started
     on first use.
@@ -1373,7 +1397,7 @@ def compute_tracking_metrics(
 ) -> dict[str, float | bool | int]:
     """Angle, velocity and torque errors of a simulation against the reference motion and
     the trial's reference moments, over the trajectory's samples inside the interval (the
-    keys of :class:`UnderactuatedResult`).
+    keys of [`UnderactuatedResult`][humanbody.underactuated.UnderactuatedResult]).
 
     Args:
         body: The planar model.
@@ -1534,16 +1558,17 @@ def evaluate_underactuated(
     Args:
         body: The planar model.
         trajectory: The reference motion: Winter's stride
-            (:func:`humanbody.trajectory.winter_stride_trajectory`) or a trial's
-            (:func:`trial_single_support`).
+            ([`winter_stride_trajectory`][humanbody.trajectory.winter_stride_trajectory])
+            or a trial's ([`trial_single_support`][humanbody.underactuated.trial_single_support]).
         params: The parameters (e.g. ``fit_underactuated(...).params``).
         config: The configuration; default the paper's.
-        contact: The contact; default :func:`nominal_contact`.
-        sole_offsets_m: Sole point offsets [m] (:func:`build_contact_body`).
+        contact: The contact; default [`nominal_contact`][humanbody.underactuated.nominal_contact].
+        sole_offsets_m: Sole point offsets [m]
+            ([`build_contact_body`][humanbody.underactuated.build_contact_body]).
         trial: The trial of ``trajectory`` (its reactions and reference moments); default
             Winter's stride, loaded only then.
         dt_s: Step [s].
-        integrator: One of :data:`humanbody.forward.INTEGRATORS`.
+        integrator: One of [`humanbody.forward.INTEGRATORS`][humanbody.forward.INTEGRATORS].
         gait: Deprecated: Winter's tables, taken as ``load_winter_trial(body, gait)``.
 
     Returns:
@@ -1599,16 +1624,17 @@ def fit_underactuated(
     Args:
         body: The planar model.
         trajectory: The reference motion: Winter's stride
-            (:func:`humanbody.trajectory.winter_stride_trajectory`) or a trial's
-            (:func:`trial_single_support`).
+            ([`winter_stride_trajectory`][humanbody.trajectory.winter_stride_trajectory])
+            or a trial's ([`trial_single_support`][humanbody.underactuated.trial_single_support]).
         config: The configuration; default the paper's (with the trunk PD).
-        contact: The contact; default :func:`nominal_contact`.
-        sole_offsets_m: Sole point offsets [m] (:func:`build_contact_body`).
+        contact: The contact; default [`nominal_contact`][humanbody.underactuated.nominal_contact].
+        sole_offsets_m: Sole point offsets [m]
+            ([`build_contact_body`][humanbody.underactuated.build_contact_body]).
         trial: The trial of ``trajectory``: its measured reactions give the initial guess
             (inverse dynamics) and the stride's stance gates, its reference moments the
             torque metrics; default Winter's stride, loaded only then.
         dt_s: Step [s].
-        integrator: One of :data:`humanbody.forward.INTEGRATORS`.
+        integrator: One of [`humanbody.forward.INTEGRATORS`][humanbody.forward.INTEGRATORS].
         progress: Called as ``progress(done, total)`` after every residual evaluation of
             the final least-squares passes (``total`` = starts × ``max_iterations``, an
             upper bound: a start may converge sooner, and then counts as finished).
@@ -1856,7 +1882,7 @@ def plot_angles(
         trajectory: The reference motion.
         path: The PNG to write.
         trial: The trial (for the measured ground reaction); default Winter's stride. A
-            :class:`~humanbody.gait.WinterGait` is still taken (deprecated).
+            [`WinterGait`][humanbody.gait.WinterGait] is still taken (deprecated).
 
     Returns:
         The path written.
@@ -1972,7 +1998,7 @@ def plot_torques(
         trajectory: The reference motion (the trial's samples).
         path: The PNG to write.
         trial: The trial; default Winter's stride. A
-            :class:`~humanbody.gait.WinterGait` is still taken (deprecated).
+            [`WinterGait`][humanbody.gait.WinterGait] is still taken (deprecated).
 
     Returns:
         The path written.

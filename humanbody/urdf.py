@@ -4,7 +4,8 @@ Every link frame is its segment's Dumas SCS (X anterior, Y superior, Z right, or
 proximal joint centre), so every joint sits at a frame origin and no extra transformation is
 needed between a joint and the segment it moves, which is the point of the paper's design.
 The relative orientation of consecutive SCS in the neutral posture is the identity (all
-segments parallel, standing upright with the foot flat), see :mod:`humanbody.frames`;
+segments parallel, standing upright with the foot flat), see
+[`humanbody.frames`][humanbody.frames];
 ``joint_rotations`` lets a caller put other neutral orientations, for example ones solved
 from landmarks with Wahba's problem.
 
@@ -382,9 +383,9 @@ def write_urdf(
     Args:
         path: Where to write the ``.urdf`` file.
         subject: The person.
-        upper_body: As for :func:`build_urdf`.
+        upper_body: As for [`build_urdf`][humanbody.urdf.build_urdf].
         overwrite: Replace an existing file (default) or refuse.
-        **kwargs: Passed on to :func:`build_urdf`.
+        **kwargs: Passed on to [`build_urdf`][humanbody.urdf.build_urdf].
 
     Returns:
         The path written.

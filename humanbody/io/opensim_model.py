@@ -6,7 +6,7 @@ its coordinates on a ``State`` and realizing it to the position stage, and point
 in OpenSim's ground frame, which is humanbody's world frame (X forward, Y up, Z to the
 subject's right). Nothing returned holds an OpenSim object.
 
-Landmarks (:data:`LANDMARK_NAMES`), per side:
+Landmarks ([`LANDMARK_NAMES`][humanbody.io.opensim_model.LANDMARK_NAMES]), per side:
 
 * ``hip``, ``knee``, ``ankle``, ``mtp``: the joint centres, i.e. the origin of the *child*
   frame of the joint whose child is the femur, tibia, talus or toes body, posed by OpenSim.
@@ -33,7 +33,7 @@ Which point was used for each landmark is recorded in ``landmark_sources``.
 
 The ``opensim`` package is imported inside the functions, so importing humanbody does not
 need it. OpenSim's console logging (including its warnings about missing geometry files)
-is turned down to errors by these functions; see :func:`_quiet_opensim`.
+is turned down to errors by these functions; see `_quiet_opensim`.
 """
 
 from __future__ import annotations
@@ -86,7 +86,7 @@ SEGMENT_NAMES: tuple[str, ...] = (
     "pelvis_and_upper_body",
     *(f"{side}_{seg}" for side, _ in _SIDES for seg in ("thigh", "shank", "foot")),
 )
-"""Segments of :func:`compute_osim_inertials`."""
+"""Segments of [`compute_osim_inertials`][humanbody.io.opensim_model.compute_osim_inertials]."""
 
 # Which segment each body role belongs to.
 _ROLE_SEGMENT = {"pelvis": "pelvis_and_upper_body"}
@@ -121,7 +121,9 @@ _OPENSIM_HINT = (
 
 
 def _import_opensim(feature: str) -> Any:
-    """Import ``opensim`` or raise :class:`MissingDependencyError` naming ``feature``."""
+    """Import ``opensim`` or raise
+    [`MissingDependencyError`][humanbody.io.opensim_model.MissingDependencyError] naming
+    ``feature``."""
     try:
         import opensim
     except ImportError as exc:
@@ -213,7 +215,8 @@ def _names(opensim_set: Any) -> tuple[str, ...]:
 
 
 def _resolve_bodies(loaded: _Loaded, body_names: Mapping[str, str] | None) -> dict[str, Any]:
-    """Map every role of :data:`BODY_ROLES` to the model's Body, or raise ModelError."""
+    """Map every role of [`BODY_ROLES`][humanbody.io.opensim_model.BODY_ROLES] to the model's Body,
+    or raise ModelError."""
     mapping = {role: role for role in BODY_ROLES}
     if body_names is not None:
         if not isinstance(body_names, Mapping):
@@ -344,7 +347,8 @@ class OsimPoses:
     """Landmarks and pelvis orientation of an OpenSim model over a motion.
 
     Attributes:
-        landmarks_in_ground_m: Landmark name (:data:`LANDMARK_NAMES`) -> position in ground
+        landmarks_in_ground_m: Landmark name
+            ([`LANDMARK_NAMES`][humanbody.io.opensim_model.LANDMARK_NAMES]) -> position in ground
             [m], each shape (n, 3); read-only.
         pelvis_rotation_in_ground: Rotation matrices of the pelvis body, shape (n, 3, 3):
             column k is the pelvis body's k-th axis expressed in ground; read-only.
@@ -510,7 +514,8 @@ def compute_osim_poses(
             ``values``).
         values: Coordinate values, shape (n, len(coordinate_names)), in OpenSim's internal
             units: [rad] for rotational coordinates, [m] for translational ones.
-        body_names: Optional role -> body name (roles in :data:`BODY_ROLES`) for models
+        body_names: Optional role -> body name (roles in
+            [`BODY_ROLES`][humanbody.io.opensim_model.BODY_ROLES]) for models
             that do not use gait2354's body names.
         marker_names: Optional heel/toe landmark (``"right_heel"``, ``"right_toe"``,
             ``"left_heel"``, ``"left_toe"``) -> marker name; ``None`` forces the body-point
@@ -518,7 +523,8 @@ def compute_osim_poses(
             ``R.Toe.Tip``, ``L.Heel``, ``L.Toe.Tip``) are used only when present.
 
     Returns:
-        The landmarks (:data:`LANDMARK_NAMES`) and the pelvis orientation, per frame.
+        The landmarks ([`LANDMARK_NAMES`][humanbody.io.opensim_model.LANDMARK_NAMES]) and the
+        pelvis orientation, per frame.
 
     Raises:
         MissingDependencyError: ``opensim`` is not installed.
@@ -599,7 +605,7 @@ class OsimSegmentInertial:
     """Mass, centre of mass and inertia of one segment made of OpenSim bodies.
 
     Attributes:
-        name: One of :data:`SEGMENT_NAMES`.
+        name: One of [`SEGMENT_NAMES`][humanbody.io.opensim_model.SEGMENT_NAMES].
         mass_kg: Mass [kg].
         com_in_ground_m: Centre of mass in ground at the default pose [m], shape (3,).
         inertia_about_com_in_ground_kg_m2: Inertia tensor about the centre of mass,
@@ -643,7 +649,8 @@ class OsimInertials:
     """Segment inertials and landmarks of an OpenSim model at its default pose.
 
     Attributes:
-        segments: Segment name (:data:`SEGMENT_NAMES`) -> its inertial; read-only mapping.
+        segments: Segment name ([`SEGMENT_NAMES`][humanbody.io.opensim_model.SEGMENT_NAMES]) -> its
+            inertial; read-only mapping.
         landmarks_in_ground_m: Landmark name -> position in ground at the same default pose
             [m], each shape (3,); read-only.
         body_mass_kg: Total mass of the model [kg].
@@ -716,8 +723,10 @@ def compute_osim_inertials(
 
     Args:
         path_or_model: An .osim file or an ``opensim.Model`` (which is copied, not changed).
-        body_names: Optional role -> body name, as for :func:`compute_osim_poses`.
-        marker_names: Optional heel/toe markers, as for :func:`compute_osim_poses`.
+        body_names: Optional role -> body name, as for
+            [`compute_osim_poses`][humanbody.io.opensim_model.compute_osim_poses].
+        marker_names: Optional heel/toe markers, as for
+            [`compute_osim_poses`][humanbody.io.opensim_model.compute_osim_poses].
 
     Returns:
         The segments, the landmarks at the same pose, and the total mass.

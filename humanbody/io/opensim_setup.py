@@ -10,8 +10,11 @@ How OpenSim finds an external force's columns (``ExternalForce::extendConnectToM
 *starts with* the identifier belongs to it, there must be exactly three, and they are taken
 in the file's column order as x, y, z. With the usual identifiers (``ground_force_v``,
 ``ground_force_p``, ``ground_torque_``) those are the labels identifier + ``x|y|z``, which
-is what :meth:`ExternalForceSpec.force_labels` and its siblings return and what
-:func:`check_external_loads_columns` verifies, together with OpenSim's exactly-three rule.
+is what
+[`ExternalForceSpec.force_labels`][humanbody.io.opensim_setup.ExternalForceSpec.force_labels] and
+its siblings return and what
+[`check_external_loads_columns`][humanbody.io.opensim_setup.check_external_loads_columns] verifies,
+together with OpenSim's exactly-three rule.
 """
 
 from __future__ import annotations

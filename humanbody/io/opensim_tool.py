@@ -1,6 +1,7 @@
 """OpenSim's own inverse dynamics, run from Python on an OpenSim setup file.
 
-:func:`run_opensim_inverse_dynamics` runs ``opensim.InverseDynamicsTool`` on a setup .xml
+[`run_opensim_inverse_dynamics`][humanbody.io.opensim_tool.run_opensim_inverse_dynamics] runs
+``opensim.InverseDynamicsTool`` on a setup .xml
 exactly as OpenSim would, except for where it writes: the results go to a temporary
 directory (or a ``work_dir`` the caller chooses), never next to the setup file. The
 generalized forces are read back into plain numpy arrays.
@@ -92,7 +93,7 @@ class OpenSimInverseDynamics:
         """One generalized force over time [N·m or N], shape (n,); read-only.
 
         Raises:
-            InputError: ``label`` is not one of :attr:`labels`.
+            InputError: ``label`` is not one of `labels`.
         """
         if label not in self.labels:
             raise InputError(f"no column {label!r}; the columns are {list(self.labels)}")

@@ -1,20 +1,23 @@
-"""An OpenSim inverse-dynamics setup as a :class:`~humanbody.trial.Trial`.
+"""An OpenSim inverse-dynamics setup as a [`Trial`][humanbody.trial.Trial].
 
-From the setup file (:func:`humanbody.io.opensim_setup.read_inverse_dynamics_setup`) the
+From the setup file
+([`read_inverse_dynamics_setup`][humanbody.io.opensim_setup.read_inverse_dynamics_setup]) the
 loader reads what OpenSim's ``InverseDynamicsTool`` reads, and prepares it the same way:
 
 1. the coordinates (.mot/.sto), degrees turned into radians for the rotational coordinates
    when the header says ``inDegrees=yes``, low-passed as OpenSim does when the setup asks
-   (:func:`humanbody.filtering.lowpass_like_opensim`), then kept inside the setup's time
+   ([`humanbody.filtering.lowpass_like_opensim`][humanbody.filtering.lowpass_like_opensim]), then
+   kept inside the setup's time
    range;
 2. the ``.osim`` model posed at every frame with the ``opensim`` package
-   (:func:`humanbody.io.opensim_model.compute_osim_poses`): hip, knee and ankle joint
+   ([`compute_osim_poses`][humanbody.io.opensim_model.compute_osim_poses]): hip, knee and ankle
+   joint
    centres, heel, toe tip and metatarsophalangeal joint of both legs, and the pelvis's
    orientation; from them the planar model's motion, lengths and sole
-   (:mod:`humanbody.landmarks`);
+   ([`humanbody.landmarks`][humanbody.landmarks]);
 3. the ExternalLoads' force, centre of pressure and free moment on each foot, in ground,
    sampled at the coordinates' times (linear interpolation of the plates' own rate), each
-   reaction relative to the measured foot (:class:`~humanbody.trial.FootPose`); each
+   reaction relative to the measured foot ([`FootPose`][humanbody.trial.FootPose]); each
    foot's events from its own vertical force at the plates' rate (threshold 20 N);
 4. on a treadmill (the feet move backwards while flat on the belts), everything is
    expressed in the frame moving with the belts: a Galilean change of frame, which leaves

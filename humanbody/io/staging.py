@@ -1,14 +1,14 @@
 """Outputs written whole or not at all.
 
 A file is written under a temporary name in its own folder and renamed into place when
-complete (:func:`staged_file`, :func:`write_text_atomic`); a folder of outputs is built under
-a temporary name beside its target and renamed when complete (:func:`staged_folder`). A
+complete (`staged_file`, `write_text_atomic`); a folder of outputs is built under
+a temporary name beside its target and renamed when complete (`staged_folder`). A
 rename within one file system is atomic, so Ctrl-C, SIGTERM, a full disk or a failed step
 leaves either the old output or the new one, never a part of the new: the temporary is
 removed on any failure, and the next run needs no ``--force``. Only SIGKILL (or a power
 cut) can leave a temporary, under a hidden name (``.NAME.…``) that nothing reads.
 
-Every ``OSError`` becomes an :class:`~humanbody.exceptions.InputError` of one line naming
+Every ``OSError`` becomes an [`InputError`][humanbody.exceptions.InputError] of one line naming
 the path and the system's reason. Standard library only: the command line imports this
 module to build its parser.
 """
@@ -104,7 +104,7 @@ def write_text_atomic(path: str | os.PathLike[str], text: str, *, overwrite: boo
     """Write ``text`` (UTF-8) to ``path`` through a temporary file renamed into place.
 
     Raises:
-        InputError: As for :func:`staged_file`.
+        InputError: As for `staged_file`.
     """
     with staged_file(path, overwrite=overwrite) as temporary:
         write_new(temporary, text.encode("utf-8"))
@@ -157,7 +157,7 @@ def staged_folder(
         option: The command-line option that gave ``out``, named in error messages.
 
     Raises:
-        InputError: As for :func:`check_folder_target`, or a write failed: one line naming
+        InputError: As for `check_folder_target`, or a write failed: one line naming
             the path (as it would be in ``out``) and the system's reason.
     """
     out = check_folder_target(out, force, option)

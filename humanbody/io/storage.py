@@ -28,9 +28,11 @@ the key is what precedes the first space, tab or ``=``; ``nr``/``nRows``/``datar
 every row must hold one finite number per label, the counts in the header must match the
 data, and time must increase strictly.
 
-Values are kept exactly as in the file, without unit conversion: :attr:`Storage.in_degrees`
+Values are kept exactly as in the file, without unit conversion:
+[`Storage.in_degrees`][humanbody.io.storage.Storage.in_degrees]
 says what the header declares. Note that OpenSim itself assumes degrees for a legacy
-(version < 1) ``.mot`` file whatever its header says; :attr:`Storage.in_degrees` does not,
+(version < 1) ``.mot`` file whatever its header says;
+[`Storage.in_degrees`][humanbody.io.storage.Storage.in_degrees] does not,
 it reports the header (``False`` when the header does not say).
 """
 
@@ -53,7 +55,8 @@ from ..exceptions import DataError, InputError
 __all__ = ["TIME_TOLERANCE_S", "Storage", "read_storage", "write_storage"]
 
 TIME_TOLERANCE_S = 1e-9
-"""Slack [s] of :meth:`Storage.between` at both ends: times printed to 8 decimals (OpenSim's
+"""Slack [s] of [`Storage.between`][humanbody.io.storage.Storage.between] at both ends: times
+printed to 8 decimals (OpenSim's
 ``%.8f``) sit up to 5e-9 s from the instant they stand for, so a window [0.4, 1.6] must keep
 the row printed ``0.40000000`` whichever way its last bit was rounded."""
 
@@ -87,7 +90,7 @@ class Storage:
         time_s: Sample times [s], shape (n,), strictly increasing, read-only.
         labels: Column labels without the time column, unique, without whitespace.
         values: Samples, shape (n, len(labels)), finite, read-only, in the file's units (no
-            conversion: angles stay in degrees when :attr:`in_degrees` is true).
+            conversion: angles stay in degrees when `in_degrees` is true).
         in_degrees: What the header declares (``inDegrees=yes``); ``False`` when it is silent.
         source: The file path, or ``""`` for a storage built in memory.
     """
@@ -180,7 +183,7 @@ class Storage:
 
     def between(self, start_s: float, end_s: float) -> Storage:
         """The rows with ``start_s <= t <= end_s`` (each end widened by
-        :data:`TIME_TOLERANCE_S`).
+        [`TIME_TOLERANCE_S`][humanbody.io.storage.TIME_TOLERANCE_S]).
 
         Args:
             start_s: First time to keep [s].
@@ -466,7 +469,8 @@ def write_storage(
         The path written.
 
     Raises:
-        InputError: ``storage`` is not a :class:`Storage` or has an empty name; ``path``
+        InputError: ``storage`` is not a [`Storage`][humanbody.io.storage.Storage] or has an empty
+            name; ``path``
             exists and ``overwrite`` is false, or is a folder; the file cannot be written
             (the message names the path and the system's reason).
     """

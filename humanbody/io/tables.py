@@ -36,7 +36,8 @@ INVERSE_CSV_COLUMNS = (
 
 
 def write_inverse_csv(path: str | os.PathLike[str], result, *, overwrite: bool = False) -> Path:
-    """The per-frame table of an inverse-dynamics result (:data:`INVERSE_CSV_COLUMNS`); an
+    """The per-frame table of an inverse-dynamics result
+    ([`INVERSE_CSV_COLUMNS`][humanbody.io.tables.INVERSE_CSV_COLUMNS]); an
     empty cell where the centre of pressure is undefined (foot unloaded)."""
     import numpy as np  # here, not at the top: the CLI's parser imports this module
 

@@ -1,13 +1,15 @@
-"""Winter's (1990) Appendix A stride as a :class:`~humanbody.trial.Trial`.
+"""Winter's (1990) Appendix A stride as a [`Trial`][humanbody.trial.Trial].
 
 Everything specific to that recording lives here and nowhere else: only the right leg was
 measured, so the left leg's motion and reaction are the right's shifted by half a stride
-(bilateral symmetry, :func:`humanbody.gait.shift_half_stride`); the stride runs over
+(bilateral symmetry, [`humanbody.gait.shift_half_stride`][humanbody.gait.shift_half_stride]); the
+stride runs over
 Winter's frames 28 → 97 (right heel contact to the next); the events are his table's
 (right heel contacts at 0 and 100 %, toe-off at 60.87 %) and their half-stride shifts for
 the left foot (heel contact at 50 %, toe-off at 10.87 %).
 
-The reactions are the ones :mod:`humanbody.inverse` has always applied to this stride: the
+The reactions are the ones [`humanbody.inverse`][humanbody.inverse] has always applied to this
+stride: the
 right foot's table A.5 force at his centre of pressure on the floor (y = 0), the period
 closed on the first sample (100 % is the next heel contact, whose force the table does not
 have); the left foot's the same force half a stride later, applied at the same place
@@ -80,7 +82,7 @@ def load_winter_trial(
         body: The planar model to build the motion for; default ``load_model(subject)``.
         gait: Winter's tables; default the packaged copy.
         subject: The subject ``body`` was built from; default
-            :func:`humanbody.subjects.winter_subject`.
+            [`humanbody.subjects.winter_subject`][humanbody.subjects.winter_subject].
 
     Returns:
         The trial: 70 samples at 69.9 Hz, both feet's reactions, events, and Winter's
