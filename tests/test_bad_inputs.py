@@ -281,7 +281,6 @@ CLI_CASES = {
     "output folder missing": (["urdf", "--out", "nowhere/x.urdf"], "does not exist"),
     "replay port out of range": (["replay", "--serve", "--port", "70000"], "port"),
     "replay into a missing folder": (["replay", "--html", "nowhere/r.html"], "does not exist"),
-    "simulate step negative": (["simulate", "--dt-s", "-1"], "dt_s"),
     "inverse csv into a missing folder": (["inverse", "--csv", "nowhere/x.csv"], "--csv"),
 }
 
@@ -328,6 +327,16 @@ def test_cli_bad_input(name, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_cli_bad_usage_exits_2(tmp_path):
-    result = _cli("urdf", "--sex", "robot", cwd=tmp_path)
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (("urdf", "--sex", "robot"), "--sex"),
+        # A step out of range is refused by the argument parser, before any work.
+        (("simulate", "--dt-s", "-1"), "--dt-s: must be from 1e-05 to 0.005 s"),
+    ],
+)
+def test_cli_bad_usage_exits_2(tmp_path, args, words):
+    result = _cli(*args, cwd=tmp_path)
     assert result.returncode == 2 and "Traceback" not in result.stderr
+    assert words in result.stderr
+    assert list(tmp_path.iterdir()) == []
