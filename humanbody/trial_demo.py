@@ -13,21 +13,19 @@ From an InverseDynamicsTool setup it writes, into one folder:
 * ``replay.html``: the trial with its measured reactions as arrows (self-contained);
 * ``index.html``: a report of the above.
 
-The folder is built under a temporary name beside the target and renamed when complete,
-so an interruption leaves no half-written report that looks done.
+The folder is built under a temporary name beside the target and renamed when complete
+([`staged_folder`][humanbody.io.staging.staged_folder]), so an interruption, a full disk or
+a signal leaves no half-written report that looks done, and ``force`` replaces an old
+report only once the new one is complete.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 import sys
-import tempfile
 import time
 from pathlib import Path
-
-from .exceptions import InputError
 
 __all__ = ["TRIAL_DEMO_FILES", "run_trial_demo"]
 
@@ -50,17 +48,6 @@ def _json(path: Path, document: dict) -> None:
     from .cli_inverse import _round
 
     path.write_text(json.dumps(_round(document), indent=1) + "\n", encoding="utf-8")
-
-
-def _check_target(out: Path, force: bool) -> None:
-    if out.exists() and not out.is_dir():
-        raise InputError(f"--out {str(out)!r} exists and is not a folder")
-    if out.is_dir() and any(out.iterdir()) and not force:
-        raise InputError(
-            f"--out {str(out)!r} is not empty; pass --force to replace it or choose another"
-        )
-    if not out.parent.resolve().is_dir():
-        raise InputError(f"the folder of --out {str(out)!r} does not exist")
 
 
 def run_trial_demo(
@@ -86,6 +73,7 @@ def run_trial_demo(
     from .cli_inverse import _params_of, _trial_summary
     from .compare import plot_trial_moments, plot_trial_reactions
     from .io.opensim_trial import load_opensim_trial
+    from .io.staging import staged_folder, write_text_atomic
     from .io.tables import write_inverse_csv
     from .replay import replay_from_inverse, write_replay_html
     from .trial_analysis import (
@@ -100,18 +88,13 @@ def run_trial_demo(
 
     stream = stream or sys.stderr
     out = Path(out_dir)
-    _check_target(out, force)
     started = time.perf_counter()
     steps = 6
 
     def step(k: int, what: str) -> None:
         print(f"[{k}/{steps}] {what} …", file=stream, flush=True)
 
-    try:
-        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent.resolve()))
-    except OSError as error:
-        raise InputError(f"--out {str(out)!r} cannot be created: {error.strerror}") from None
-    try:
+    with staged_folder(out, force=force, what="the trial report") as staging:
         step(1, "reading the trial (OpenSim setup, model posed with opensim)")
         trial = load_opensim_trial(setup_path, bsip=bsip)
         trial = with_opensim_reference(trial, setup_path)
@@ -151,30 +134,11 @@ def run_trial_demo(
         write_replay_html(staging / "replay.html", inverse_run.body, motion, overwrite=True)
 
         step(5, "report")
-        (staging / "index.html").write_text(
-            build_trial_report(inverse, tune, files), encoding="utf-8"
-        )
+        write_text_atomic(staging / "index.html", build_trial_report(inverse, tune, files))
         missing = [name for name in files if not (staging / name).is_file()]
         if missing:  # a bug of ours, not the user's: say so plainly
             raise RuntimeError(f"the trial report did not write {missing}")
-
         step(6, f"moving the report into {out}/")
-        # mkdtemp makes a private folder: give it the permissions of any new folder.
-        umask = os.umask(0)
-        os.umask(umask)
-        staging.chmod(0o777 & ~umask)
-        if out.exists():
-            shutil.rmtree(out)
-        os.replace(staging, out)
-    except OSError as error:
-        shutil.rmtree(staging, ignore_errors=True)
-        where = error.filename or out
-        raise InputError(
-            f"the trial report cannot be written ({where}): {error.strerror}"
-        ) from None
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     print(
         f"wrote {len(files)} files into {out}/ in {time.perf_counter() - started:.0f} s;"
         f" open {out / 'index.html'}",
