@@ -220,6 +220,14 @@ _COMMANDS: dict[str, tuple[str, str, str, str, str]] = {
         "speed benchmark against MuJoCo, the C++ ABA limit and OpenSim's inverse dynamics",
         "humanbody bench --quick\nhumanbody bench --json --out bench.json",
     ),
+    "batch": (
+        "cli_batch",
+        "add_arguments",
+        "run",
+        "run inverse, tune (and simulate) on many trials of a manifest, on Dask",
+        "humanbody batch trials.csv --out results/   # then open results/summary.html\n"
+        "humanbody batch trials.csv --out results/ --scheduler tcp://host:8786",
+    ),
     "demo": (
         "demo",
         "add_arguments",
