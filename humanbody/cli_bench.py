@@ -919,8 +919,9 @@ def run(args: argparse.Namespace) -> int:
             opensim_setup=args.opensim_setup,
         )
     if args.out:
-        with open(args.out, "w", encoding="utf-8") as handle:
-            json.dump(document, handle, indent=2)
+        from .io.staging import write_text_atomic
+
+        write_text_atomic(args.out, json.dumps(document, indent=2) + "\n", overwrite=True)
     print(json.dumps(document) if args.json else format_report(document))
     return 0
 

@@ -209,6 +209,20 @@ class SimulationRun:
     contact_body: object
 
 
+def _check_writable(folder: Path) -> None:
+    """Refuse, before a fit of tens of seconds, a --plots folder that cannot take files."""
+    import os
+    import tempfile
+
+    target = folder if folder.is_dir() else folder.parent
+    try:
+        handle, name = tempfile.mkstemp(prefix=".humanbody-probe-", dir=target)
+    except OSError as error:
+        raise InputError(f"--plots {str(folder)!r} cannot take files: {error.strerror}") from None
+    os.close(handle)
+    os.unlink(name)
+
+
 def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun:
     """Fit and simulate as ``humanbody simulate`` does, without printing; ``progress`` is
     passed to
@@ -230,6 +244,7 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         plots = Path(args.plots)
         if plots.exists() and not plots.is_dir():
             raise InputError(f"--plots {str(plots)!r} exists and is not a folder")
+        _check_writable(plots)
     setup = getattr(args, "opensim_setup", None)
     if setup is not None and args.stride:
         raise InputError(

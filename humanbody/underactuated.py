@@ -1837,11 +1837,10 @@ def _figure(n_rows: int, n_cols: int, size: tuple[float, float]):
 
 
 def _save(figure, path: str | Path) -> Path:
-    target = Path(path)
-    if not target.parent.exists():
-        raise InputError(f"folder {str(target.parent)!r} for the figure does not exist")
-    figure.savefig(target, format="png", metadata={"Software": None})
-    return target
+    # One figure writer for the package: atomic, fixed metadata, OSError as one line.
+    from .compare import _save as save_figure
+
+    return save_figure(figure, path)
 
 
 def _reference_label(trial: Trial) -> str:

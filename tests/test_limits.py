@@ -107,3 +107,18 @@ def test_params_files_are_checked_against_their_schema(tmp_path, capsys, changes
 def test_tuning_flags_are_refused_with_params(tmp_path, capsys, flag):
     assert main(["inverse", "--params", _params_file(tmp_path), *flag]) == 1
     assert flag[0] in capsys.readouterr().err
+
+
+def test_simulate_refuses_an_unwritable_plots_folder_before_the_fit(tmp_path, capsys, monkeypatch):
+    """A read-only --plots folder (the probe file refused, as on a read-only mount) is one
+    error line at once, not after tens of seconds of fitting."""
+    import errno
+    import tempfile
+
+    def refuse(*args, **kwargs):
+        raise OSError(errno.EROFS, "Read-only file system")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    assert main(["simulate", "--plots", str(tmp_path)]) == 1
+    err = capsys.readouterr().err
+    assert "cannot take files: Read-only file system" in err and err.count("\n") == 1

@@ -484,7 +484,10 @@ def write_storage(
     if target.is_dir():
         raise InputError(f"cannot write storage file {target}: it is a folder")
     if target.exists() and not overwrite:
-        raise InputError(f"storage file {target} exists; pass overwrite=True to replace it")
+        raise InputError(
+            f"storage file {target} exists; pass overwrite=True (on the command line --force)"
+            " to replace it"
+        )
     mode = (target.stat().st_mode & 0o7777) if target.exists() else 0o644
 
     header = [
