@@ -77,3 +77,34 @@ def test_refuses_a_non_empty_folder(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path)]) == 1
     assert "--force" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.txt"]
+
+
+#: The demo's figures as docs/validation.md reports them, with the band a rerun may move
+#: them in. The measured-GRF moments are plain arithmetic on Winter's data (no fit): ±5 %,
+#: two-sided, since a lower error would mean the model or the data handling changed too.
+#: The tuned contact and the shooting fit are optimisations that rounding can move between
+#: nearby minima (docs/forward.md): one-sided bands at about twice the documented value.
+MEASURED_GRF_NM_PER_KG = {"ankle": 0.0078, "knee": 0.0140, "hip": 0.0501}
+SINGLE_SUPPORT_DEG = {
+    "stance_hip": 0.67,
+    "stance_knee": 0.80,
+    "stance_ankle": 1.26,
+    "swing_hip": 0.47,
+    "swing_knee": 0.21,
+    "swing_ankle": 0.15,
+    "trunk": 0.28,
+}
+
+
+def test_figures_stay_where_the_docs_put_them(demo_dirs):
+    out, _ = demo_dirs
+    inverse = json.loads((out / "inverse.json").read_text())
+    simulate = json.loads((out / "simulate.json").read_text())
+    measured = inverse["metrics_measured_grf"]
+    for joint, value in MEASURED_GRF_NM_PER_KG.items():
+        assert measured[f"{joint}_moment_rmse_Nm_per_kg"] == pytest.approx(value, rel=0.05)
+    tuned = inverse["metrics"]
+    assert tuned["grf_vertical_r"] == pytest.approx(0.942, abs=0.01)
+    assert tuned["grf_vertical_rmse_bw"] == pytest.approx(0.090, abs=0.01)
+    for role, value in SINGLE_SUPPORT_DEG.items():
+        assert simulate["metrics"][f"{role}_angle_rmse_deg"] <= 2.0 * value + 0.1, role
