@@ -373,26 +373,30 @@ def read_storage(path: str | os.PathLike[str]) -> Storage:
 
     # --- rows -----------------------------------------------------------------------
     n_columns = len(all_labels)
-    rows: list[list[float]] = []
+    tokens_of_rows: list[list[str]] = []
     row_lines: list[int] = []
     for index in range(labels_line_no, len(lines)):
         tokens = lines[index].split()
         if not tokens:
             continue
-        line_no = index + 1
         if len(tokens) != n_columns:
             is_last = not any(s.strip() for s in lines[index + 1 :])
             fewer = len(tokens) < n_columns
             hint = " (truncated file?)" if fewer and is_last else ""
             raise DataError(
-                f"storage file {name_of_file}, line {line_no}: {len(tokens)} values but"
+                f"storage file {name_of_file}, line {index + 1}: {len(tokens)} values but"
                 f" {n_columns} labels (time included){hint}"
             )
-        try:
-            row = [float(token) for token in tokens]
-        except ValueError:
-            row = []
-        if len(row) != n_columns or not all(math.isfinite(x) for x in row):
+        tokens_of_rows.append(tokens)
+        row_lines.append(index + 1)
+    rows = tokens_of_rows
+    try:
+        # All numbers converted at once (in C); a failure is located row by row below.
+        table = np.array(tokens_of_rows, dtype=float).reshape(len(rows), n_columns)
+    except ValueError:
+        table = None
+    if table is None or not np.all(np.isfinite(table)):
+        for tokens, line_no in zip(tokens_of_rows, row_lines, strict=True):
             for token, label in zip(tokens, all_labels, strict=True):
                 try:
                     ok = math.isfinite(float(token))
@@ -400,8 +404,6 @@ def read_storage(path: str | os.PathLike[str]) -> Storage:
                     ok = False
                 if not ok:
                     raise _bad_number(name_of_file, line_no, label, token)
-        rows.append(row)
-        row_lines.append(line_no)
     if not rows:
         raise DataError(
             f"storage file {name_of_file} has no data rows after the labels"
@@ -413,7 +415,6 @@ def read_storage(path: str | os.PathLike[str]) -> Storage:
             f"storage file {name_of_file}, line {line_no}: the header declares {value} rows"
             f" but the file has {len(rows)} data rows (lines {row_lines[0]}-{row_lines[-1]})"
         )
-    table = np.array(rows, dtype=float)
     time_s = table[:, 0]
     steps = np.diff(time_s)
     if np.any(steps <= 0.0):
