@@ -957,6 +957,15 @@ def run_batch(
         specs = read_manifest(rows_or_manifest)
     else:
         specs = manifest_specs(rows_or_manifest)
+    if "simulate" in steps:
+        for spec in specs:
+            changed = sorted(set(spec.subject) - {"bsip"})
+            if changed:
+                raise InputError(
+                    f"trial {spec.trial!r}: the simulate step runs the trial as its setup gives"
+                    f" it; {', '.join(changed)} apply to inverse and tune only (drop them, or"
+                    " run simulate in another batch)"
+                )
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError(f"output folder {str(out)!r} exists and is not a folder")
