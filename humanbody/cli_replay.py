@@ -13,6 +13,10 @@ instead (:func:`replay_trial`): the trial's own body (``--bsip``) and motion
 reaction drawn as an arrow from its centre of pressure where that foot is loaded.
 ``--subject`` and ``--motion`` do not apply then.
 
+``--look human`` dresses the body in example-robot-data's human meshes, fitted to the
+model's segments and to the subject's stature (:mod:`humanbody.replay_skin`), instead of
+the paper's equivalent ellipsoids (``--look ellipsoids``, the default), for every motion.
+
 Examples::
 
     humanbody replay --serve                     # http://127.0.0.1:7000/static/, Ctrl-C stops
@@ -20,6 +24,7 @@ Examples::
     humanbody replay --html walk.html [--force]  # one self-contained file, works offline
     humanbody replay --html demo.html --motion demo --subject dumas-male
     humanbody replay --opensim-setup subject01_Setup_InverseDynamics.xml --html trial.html
+    humanbody replay --html human.html --look human
 
 Errors of input or of the server print one line ``humanbody replay: error: …`` on stderr
 and exit with status 1.
@@ -56,6 +61,9 @@ __all__ = [
 SUBJECTS = ("winter", "dumas-female", "dumas-male")
 #: Motions selectable with ``--motion``.
 MOTIONS = ("winter", "demo")
+# humanbody.replay.LOOKS, repeated so that building the parser imports no meshcat (a test
+# checks that the two agree).
+_LOOKS = ("ellipsoids", "human")
 # humanbody.io.opensim_trial.BSIP_CHOICES, repeated so that building the parser imports
 # neither the trial loader nor opensim (a test checks that the two agree).
 _BSIP_CHOICES = ("dumas2007", "winter1990", "model")
@@ -120,6 +128,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="with --serve: web port, 1-65535 (default: the first free from 7000)",
     )
     parser.add_argument(
+        "--look",
+        choices=_LOOKS,
+        default="ellipsoids",
+        help="ellipsoids: each segment's equivalent ellipsoid, as in the paper (default);"
+        " human: example-robot-data's human meshes fitted to the segments",
+    )
+    parser.add_argument(
         "--speed", type=float, default=1.0, help="playback speed, 1 = real time (default)"
     )
     parser.add_argument(
@@ -152,6 +167,14 @@ def replay_trial(
         MissingDependencyError: ``opensim`` is not installed.
         InputError, DataError, ModelError: The setup or its files are not valid.
     """
+    body_model, trajectory, _ = _trial_motion(setup_path, bsip)
+    return body_model, trajectory
+
+
+def _trial_motion(
+    setup_path: str | os.PathLike[str], bsip: str
+) -> tuple[BodyModel, ReplayTrajectory, float]:
+    """:func:`replay_trial` and the trial subject's height [m]."""
     from .inverse import inverse_dynamics
     from .io.opensim_trial import load_opensim_trial
     from .model import load_model
@@ -162,11 +185,13 @@ def replay_trial(
     result = inverse_dynamics(
         body_model, trial.trajectory, measured_grf=trial, left_foot="model", periodic=False
     )
-    return body_model, replay_from_inverse(body_model, trial.trajectory, result)
+    trajectory = replay_from_inverse(body_model, trial.trajectory, result)
+    return body_model, trajectory, float(trial.subject.height_m)
 
 
-def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajectory]:
-    """The body and motion of ``--subject`` and ``--motion`` (Winter's stride or the demo)."""
+def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajectory, float]:
+    """The body and motion of ``--subject`` and ``--motion`` (Winter's stride or the demo),
+    and the subject's height [m]."""
     from .model import load_model
     from .replay import demo_trajectory
 
@@ -177,9 +202,10 @@ def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajecto
             f"--motion winter is Winter's recorded stride, which fits --subject winter"
             f" only (the feet of {subject} would miss the ground); use --motion demo"
         )
+    height_m = float(subject_named(subject).height_m)
     body_model = load_model(subject_named(subject))
     if motion != "winter":
-        return body_model, demo_trajectory(body_model)
+        return body_model, demo_trajectory(body_model), height_m
     from .inverse import inverse_dynamics
     from .io.winter import load_winter_trial
     from .replay import replay_from_inverse
@@ -189,7 +215,7 @@ def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajecto
     trial = load_winter_trial(body_model, subject=subject_named(subject))
     stride = trial.trajectory
     measured = inverse_dynamics(body_model, stride, measured_grf=trial)
-    return body_model, replay_from_inverse(body_model, stride, measured)
+    return body_model, replay_from_inverse(body_model, stride, measured), height_m
 
 
 def run(args: argparse.Namespace) -> int:
@@ -214,13 +240,15 @@ def run(args: argparse.Namespace) -> int:
                         f"{option} does not apply with --opensim-setup: the trial brings its"
                         " own body and motion"
                     )
-            body_model, trajectory = replay_trial(
-                args.opensim_setup, bsip=args.bsip or "dumas2007"
+            body_model, trajectory, height_m = _trial_motion(
+                args.opensim_setup, args.bsip or "dumas2007"
             )
         elif args.bsip is not None:
             raise InputError("--bsip applies with --opensim-setup only")
         else:
-            body_model, trajectory = _builtin_motion(args)
+            body_model, trajectory, height_m = _builtin_motion(args)
+        # The human look is drawn to the subject's height; the ellipsoids need none.
+        look = {"look": "human", "stature_m": height_m} if args.look == "human" else {}
         if args.serve:
             result = serve_replay(
                 body_model,
@@ -229,11 +257,17 @@ def run(args: argparse.Namespace) -> int:
                 port=args.port,
                 speed=args.speed,
                 duration_s=args.duration_s,
+                **look,
             )
             print(f"humanbody replay: stopped ({result.stopped_by}) after {result.served_s:.1f} s")
         else:
             path = write_replay_html(
-                args.html, body_model, trajectory, overwrite=args.force, speed=args.speed
+                args.html,
+                body_model,
+                trajectory,
+                overwrite=args.force,
+                speed=args.speed,
+                **look,
             )
             print(f"humanbody replay: wrote {path}")
     except HumanbodyError as error:

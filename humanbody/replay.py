@@ -4,7 +4,9 @@ The scene (built by :func:`build_scene`) draws
 
 * every segment as its equivalent uniform ellipsoid (:func:`humanbody.anthropometry.
   equivalent_ellipsoid` of the link's inertia in the model), coloured with
-  :data:`humanbody.urdf.SEGMENT_COLOURS`;
+  :data:`humanbody.urdf.SEGMENT_COLOURS`; or, with ``look="human"``, as the human meshes
+  of example-robot-data fitted to the links (:mod:`humanbody.replay_skin`), in the same
+  colours;
 * the ground, the plane y = 0 of the world, as a light grey slab with a dark stripe every
   0.5 m, so that walking forward is visible;
 * the 8 sole contact points as small yellow spheres;
@@ -68,7 +70,7 @@ from meshcat.servers.tree import SceneTree
 from meshcat.servers.zmqserver import ZMQWebSocketBridge
 from meshcat.visualizer import ViewerWindow
 
-from ._validate import finite_array, float_in_range, positive_float
+from ._validate import finite_array, float_in_range, one_of, positive_float
 from .anthropometry import Ellipsoid, SegmentInertia, equivalent_ellipsoid
 from .exceptions import InputError, ModelError, ReplayError
 from .model import GRAVITY_M_S2, BodyModel
@@ -79,6 +81,7 @@ __all__ = [
     "FORCE_COLOUR",
     "FORCE_SCALE_M_PER_N",
     "GROUND_COLOUR",
+    "LOOKS",
     "ROTATION_WORLD_TO_MESHCAT",
     "STRIPE_COLOUR",
     "MeshcatServer",
@@ -109,6 +112,9 @@ CONTACT_COLOUR = (0.95, 0.80, 0.10, 1.0)
 FORCE_COLOUR = (0.80, 0.10, 0.80, 1.0)
 GROUND_COLOUR = (0.82, 0.82, 0.82, 1.0)
 STRIPE_COLOUR = (0.45, 0.45, 0.45, 1.0)
+#: How the segments can be drawn: the paper's equivalent ellipsoids (the default) or
+#: example-robot-data's human meshes (:mod:`humanbody.replay_skin`).
+LOOKS = ("ellipsoids", "human")
 
 _ROOT = "humanbody"
 _FOLLOW = f"{_ROOT}/world"
@@ -315,6 +321,7 @@ class ReplayScene:
             (the subject's right) [m].
         camera_fov_deg: Vertical field of view of the camera [deg].
         ground_x_m: (min, max) world x of the drawn ground [m].
+        look: How the segments are drawn, one of :data:`LOOKS`.
     """
 
     links: tuple[str, ...]
@@ -324,6 +331,7 @@ class ReplayScene:
     camera_distance_m: float
     camera_fov_deg: float
     ground_x_m: tuple[float, float]
+    look: str = "ellipsoids"
 
 
 def _hex(rgba: Sequence[float]) -> int:
@@ -392,6 +400,8 @@ def build_scene(
     forces: bool = False,
     ground_x_m: tuple[float, float] = (-3.0, 5.0),
     camera_fov_deg: float = 30.0,
+    look: str = "ellipsoids",
+    stature_m: float | None = None,
 ) -> ReplayScene:
     """Draw the body, ground, contact points (and force arrows) into a meshcat visualizer.
 
@@ -405,15 +415,29 @@ def build_scene(
         forces: Draw a ground-reaction arrow per foot.
         ground_x_m: World x range of the ground slab [m].
         camera_fov_deg: Vertical field of view [deg].
+        look: ``"ellipsoids"``, each segment's equivalent ellipsoid, or ``"human"``,
+            example-robot-data's human meshes fitted to the links
+            (:func:`humanbody.replay_skin.human_skin`). The camera is the same for both.
+        stature_m: With ``look="human"``: the subject's height [m], which sizes the upper
+            body (default: scaled like the model's legs).
 
     Returns:
         The scene description for :func:`draw_frame` and :func:`build_animation`.
+
+    Raises:
+        InputError: A bad argument.
+        MissingDependencyError: ``look="human"`` without example-robot-data's meshes.
     """
     if not isinstance(body_model, BodyModel):
         raise InputError(
             f"body_model must be a humanbody.model.BodyModel, got {type(body_model).__name__}"
         )
     camera_fov_deg = float_in_range("camera_fov_deg", camera_fov_deg, 5.0, 120.0, "deg")
+    look = one_of("look", look, LOOKS)
+    if stature_m is not None and look != "human":
+        raise InputError("stature_m sizes the human look only; pass look='human' with it")
+    # Fitted before anything is drawn: a missing mesh or a bad stature leaves the scene alone.
+    skin = _human_skin(body_model, stature_m) if look == "human" else ()
     x_min, x_max = (float(x) for x in finite_array("ground_x_m", ground_x_m, (2,)))
     if not x_min < x_max:
         raise InputError(f"ground_x_m must be (min, max) with min < max, got {ground_x_m!r}")
@@ -437,7 +461,7 @@ def build_scene(
     vis[_ROOT].set_transform(_transform(ROTATION_WORLD_TO_MESHCAT))
 
     frame_ids = tuple(body_model.frame_id(link) for link in _LINKS)
-    for link in _LINKS:
+    for link in _LINKS if look == "ellipsoids" else ():
         ellipsoid = link_ellipsoid(body_model, link)
         node = vis[f"{_FOLLOW}/body/{link}/ellipsoid"]
         # A vanishing axis would make a degenerate mesh: keep 2 mm, for drawing only.
@@ -446,6 +470,10 @@ def build_scene(
             _material(SEGMENT_COLOURS[link]),
         )
         node.set_transform(_transform(ellipsoid.rotation_axes_to_scs, ellipsoid.centre_m))
+    for part in skin:
+        node = vis[f"{_FOLLOW}/body/{part.link}/skin/{part.name}"]
+        node.set_object(part.geometry, _material(SEGMENT_COLOURS[part.link]))
+        node.set_transform(part.transform)
     for side in SIDES:
         foot = model.frames[body_model.frame_id(f"{side}_foot")]
         for fid in body_model.contact_frame_ids[side]:
@@ -491,7 +519,15 @@ def build_scene(
         camera_distance_m=distance,
         camera_fov_deg=camera_fov_deg,
         ground_x_m=(x_min, x_max),
+        look=look,
     )
+
+
+def _human_skin(body_model: BodyModel, stature_m: float | None):
+    # Imported here: trimesh (for the STL files) is loaded only for this look.
+    from .replay_skin import human_skin
+
+    return human_skin(body_model, stature_m)
 
 
 def _ground_range_m(body_model: BodyModel, traj: ReplayTrajectory) -> tuple[float, float]:
@@ -722,6 +758,8 @@ def write_replay_html(
     speed: float = 1.0,
     start_s: float | None = None,
     max_fps: float = 60.0,
+    look: str = "ellipsoids",
+    stature_m: float | None = None,
 ) -> Path:
     """Write a replay as one self-contained HTML file (meshcat ``static_html()``).
 
@@ -740,6 +778,9 @@ def write_replay_html(
         speed: Playback speed, 1 = real time.
         start_s: Begin the replay at this trajectory time [s] (default: its first sample).
         max_fps: Most keyframes per second of motion [Hz].
+        look: ``"ellipsoids"`` or ``"human"`` (see :func:`build_scene`); the human meshes
+            add about 2 MB to the file.
+        stature_m: With ``look="human"``: the subject's height [m] (see :func:`build_scene`).
 
     Returns:
         The path written.
@@ -772,7 +813,12 @@ def write_replay_html(
         )
     vis = meshcat.Visualizer(window=_InProcessWindow())
     scene = build_scene(
-        vis, body_model, forces=traj.has_forces, ground_x_m=_ground_range_m(body_model, traj)
+        vis,
+        body_model,
+        forces=traj.has_forces,
+        ground_x_m=_ground_range_m(body_model, traj),
+        look=look,
+        stature_m=stature_m,
     )
     first_force = traj.contact_force_N[0] if traj.has_forces else None
     first_cop = traj.cop_m[0] if traj.has_forces else None
@@ -1113,6 +1159,8 @@ def serve_replay(
     loop: bool = True,
     duration_s: float | None = None,
     stream=None,
+    look: str = "ellipsoids",
+    stature_m: float | None = None,
 ) -> ServeResult:
     """Serve a live replay: start meshcat's server, draw the body, play the trajectory.
 
@@ -1129,6 +1177,8 @@ def serve_replay(
         loop: Repeat the motion.
         duration_s: Stop serving after this long [s] (default: until interrupted).
         stream: Where the URL is printed (default ``sys.stdout``).
+        look: ``"ellipsoids"`` or ``"human"`` (see :func:`build_scene`).
+        stature_m: With ``look="human"``: the subject's height [m] (see :func:`build_scene`).
 
     Returns:
         How it ended.
@@ -1142,6 +1192,11 @@ def serve_replay(
     speed = float_in_range("speed", speed, 0.01, 100.0)
     if duration_s is not None:
         duration_s = positive_float("duration_s", duration_s, "s")
+    look = one_of("look", look, LOOKS)
+    if look == "human":  # fitted (and its meshes found) before any server starts
+        _human_skin(body_model, stature_m)
+    elif stature_m is not None:
+        raise InputError("stature_m sizes the human look only; pass look='human' with it")
     stream = sys.stdout if stream is None else stream
     previous_handler = None
     if threading.current_thread() is threading.main_thread():
@@ -1159,7 +1214,12 @@ def serve_replay(
         server = start_meshcat_server(host, port)
         vis = server.visualizer
         scene = build_scene(
-            vis, body_model, forces=traj.has_forces, ground_x_m=_ground_range_m(body_model, traj)
+            vis,
+            body_model,
+            forces=traj.has_forces,
+            ground_x_m=_ground_range_m(body_model, traj),
+            look=look,
+            stature_m=stature_m,
         )
         data = body_model.create_data()
         print(
