@@ -184,8 +184,8 @@ def test_winter_fit_reaches_the_targets(winter_fit):
     assert m["root_residual_rms_N"] <= 190.0
     assert winter_fit.params.friction_coefficient is not None
     assert winter_fit.n_evaluations > 0 and winter_fit.n_iterations > 0
-    # 1.1-1.6 s measured on 2 busy cores; 10 s only guards against a runaway search.
-    assert winter_fit.wall_time_s < 10.0
+    # Its time is measured by `humanbody bench` (contact_tuning), not asserted here.
+    assert winter_fit.wall_time_s > 0.0
 
 
 def test_moment_weight_trades_reactions_for_moments(setup, winter_fit):
@@ -283,7 +283,6 @@ def test_power_law_winter_fit_reaches_the_vertical_targets(setup, winter_fit):
     assert fit.params.vertical_exponent == 0.6
     assert fit.params_dict()["vertical_exponent"] == 0.6
     assert fit.params_dict()["reference_depth_m"] == DEFAULT_REFERENCE_DEPTH_M
-    assert fit.wall_time_s < 10.0  # about 1 s measured; guards against a runaway search
 
 
 def test_power_law_cli_options_and_params_file(tmp_path):

@@ -268,13 +268,11 @@ def test_rigid_distances_over_the_trial(trial, trial_poses):
             assert np.ptp(distance(rigid, f"{side}_ankle", f"{side}_{landmark}")) < 1e-9
 
 
-def test_pose_is_fast_and_results_are_read_only(trial_poses):
-    poses, seconds = trial_poses
+def test_poses_cover_every_frame_and_are_read_only(trial_poses):
+    # The posing time is measured by `humanbody bench --trial-only`, not asserted here.
+    poses, _ = trial_poses
     assert poses.n_frames == 73
     assert set(poses.landmarks_in_ground_m) == set(LANDMARK_NAMES)
-    # Measured ~0.09 s for the 73 frames, model loading included; 2 s leaves 20× margin
-    # for a loaded CI machine.
-    assert seconds < 2.0
     with pytest.raises(ValueError):
         poses.landmarks_in_ground_m["right_knee"][0, 0] = 1.0
     with pytest.raises(ValueError):
