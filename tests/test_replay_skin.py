@@ -367,3 +367,23 @@ def test_human_look_frames_differ_where_the_legs_moved(tmp_path, body_model, wal
         assert (
             window_fraction(masks[1], there, 2) > 0.6 and window_fraction(masks[0], there, 2) < 0.2
         )
+
+
+@pytest.mark.browser
+def test_human_look_renders_the_same_without_network(tmp_path, body_model, walk):
+    k = sample_at(walk, T_FLEXED_S)
+    path = write_replay_html(
+        tmp_path / "offline.html",
+        body_model,
+        walk,
+        autoplay=False,
+        start_s=walk.time_s[k],
+        look="human",
+        stature_m=STATURE_M,
+    )
+    online = screenshot(path, tmp_path / "online.png")
+    offline = browser.screenshot(
+        path.resolve().as_uri(), tmp_path / "offline.png", SIZE, 1500, offline=True
+    )
+    assert (np.abs(online.astype(int) - offline.astype(int)).sum(axis=2) > 30).mean() < 1e-3
+    assert grey_body_mask(offline).sum() > 2000  # the meshes are there, not just the ground
