@@ -901,7 +901,19 @@ def _dask_client(n_workers: int, scheduler: str | None) -> Iterator[object]:
         with client:
             yield client
         return
+    import dask
+
+    # Workers as fast as this process: without the nanny's MALLOC_TRIM_THRESHOLD_ (glibc
+    # then returns memory to the system on every large free, 1.3-1.7x slower on these
+    # numpy-heavy fits) and without the statistical profiler sampling the stack every 10 ms.
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    settings = {
+        "distributed.nanny.pre-spawn-environ": environ,
+        "distributed.worker.profile.enabled": False,
+    }
     with (
+        dask.config.set(settings),
         LocalCluster(
             n_workers=n_workers,
             threads_per_worker=1,

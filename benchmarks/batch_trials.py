@@ -1,0 +1,128 @@
+"""Throughput of ``humanbody batch`` (inverse + tune) against a sequential loop.
+
+    python benchmarks/batch_trials.py            # 40 trials, 2 workers
+    python benchmarks/batch_trials.py --trials 10 --workers 2 --json
+
+A manifest of ``--trials`` rows, alternately Winter's stride and the shipped subject01
+trial, run twice in the same process: once as a plain loop over
+[`run_trial`][humanbody.dataset.run_trial] (the very function each Dask task runs, so the
+same files are written), once by [`run_batch`][humanbody.dataset.run_batch] on a local
+cluster of ``--workers`` processes. Reports the wall times, the ratio (with and without the
+cluster's start), and the engine's own cost per task: the round trip of a trivial task
+(submit, run, result, one at a time) and the time per task of a burst of them.
+Run on demand; the tests do not run it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+SETUP = (
+    Path(__file__).resolve().parents[1]
+    / "humanbody"
+    / "data"
+    / "opensim_subject01_walk1"
+    / "subject01_Setup_InverseDynamics.xml"
+)
+
+
+def _rows(n: int) -> list[dict]:
+    return [
+        {"trial": f"t{i:03d}", "setup": "winter" if i % 2 == 0 else str(SETUP)} for i in range(n)
+    ]
+
+
+def _engine_overhead(workers: int, n_round_trips: int = 200, n_burst: int = 1000) -> dict:
+    from humanbody.dataset import _dask_client, _noop
+
+    with _dask_client(workers, None) as client:
+        client.submit(_noop, 0, pure=False).result()  # warm
+        times = []
+        for i in range(n_round_trips):
+            started = time.perf_counter()
+            client.submit(_noop, i, pure=False).result()
+            times.append(time.perf_counter() - started)
+        started = time.perf_counter()
+        client.gather(client.map(_noop, range(n_burst), pure=False))
+        burst = time.perf_counter() - started
+    return {
+        "round_trip_median_ms": statistics.median(times) * 1e3,
+        "round_trip_p90_ms": sorted(times)[int(0.9 * len(times))] * 1e3,
+        "burst_per_task_ms": burst / n_burst * 1e3,
+        "n_round_trips": n_round_trips,
+        "n_burst": n_burst,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=40)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args(argv)
+
+    from humanbody.dataset import _dask_client, manifest_specs, run_batch, run_trial
+
+    rows = _rows(args.trials)
+    specs = manifest_specs(rows)
+    with tempfile.TemporaryDirectory(prefix="humanbody-batch-bench-") as tmp:
+        tmp = Path(tmp)
+        started = time.perf_counter()
+        for spec in specs:
+            result = run_trial(spec, tmp / "sequential")
+            assert result["status"] == "ok", result
+        sequential = time.perf_counter() - started
+
+        started = time.perf_counter()
+        summary = run_batch(rows, tmp / "batch", n_workers=args.workers, progress=False)
+        batch = time.perf_counter() - started
+        assert summary.n_errors == 0 and len(summary.computed) == args.trials
+
+        # The same on a cluster already up (the cost of starting it left out).
+        with _dask_client(args.workers, None) as client:  # the cluster run_batch starts
+            client.run(lambda: __import__("humanbody.trial_analysis"))  # import, as a warm pool
+            started = time.perf_counter()
+            run_batch(rows, tmp / "warm", scheduler=client.scheduler.address, progress=False)
+            warm = time.perf_counter() - started
+    overhead = _engine_overhead(args.workers)
+    report = {
+        "trials": args.trials,
+        "workers": args.workers,
+        "cpu_count": os.cpu_count(),
+        "sequential_s": sequential,
+        "batch_s": batch,
+        "batch_warm_cluster_s": warm,
+        "ratio": sequential / batch,
+        "ratio_warm_cluster": sequential / warm,
+        "sequential_per_trial_s": sequential / args.trials,
+        "engine": overhead,
+        "python": sys.version.split()[0],
+    }
+    if args.json:
+        print(json.dumps(report, indent=2))
+    else:
+        print(
+            f"{args.trials} trials (inverse + tune), {args.workers} workers, {os.cpu_count()} CPUs"
+        )
+        print(
+            f"  sequential loop      {sequential:7.1f} s  ({sequential / args.trials:.2f} s/trial)"
+        )
+        print(f"  batch (local cluster){batch:7.1f} s  ratio {sequential / batch:.2f}x")
+        print(f"  batch, cluster up    {warm:7.1f} s  ratio {sequential / warm:.2f}x")
+        print(
+            f"  engine: trivial task round trip {overhead['round_trip_median_ms']:.1f} ms"
+            f" (median; p90 {overhead['round_trip_p90_ms']:.1f} ms), in a burst of"
+            f" {overhead['n_burst']} {overhead['burst_per_task_ms']:.2f} ms/task"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
