@@ -477,7 +477,11 @@ def wait_until(condition, timeout_s: float, step_s: float = 0.05) -> bool:
 
 
 def port_free(port: int) -> bool:
+    """Whether a server could listen on the port now. With SO_REUSEADDR, as servers (and
+    tornado, meshcat's) bind: a connection the stopped server closed may stay in TIME_WAIT
+    for a minute, which blocks a plain bind but not a server's."""
     with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             probe.bind(("127.0.0.1", port))
         except OSError:
