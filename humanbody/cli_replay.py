@@ -1,20 +1,24 @@
 """The ``humanbody replay`` subcommand: show a walk in meshcat, live or as an HTML file.
 
 Motions (``--motion``): ``winter``, Winter's recorded stride
-(:func:`humanbody.trajectory.winter_stride_trajectory`) with his measured ground reactions
-as arrows (:func:`humanbody.replay.replay_from_inverse`), the default for
+([`humanbody.trajectory.winter_stride_trajectory`][humanbody.trajectory.winter_stride_trajectory])
+with his measured ground reactions
+as arrows ([`humanbody.replay.replay_from_inverse`][humanbody.replay.replay_from_inverse]), the
+default for
 ``--subject winter``, the only body it fits; ``demo``, the synthetic walk of
-:func:`humanbody.replay.demo_trajectory` with made-up ground reactions, the default for the
+[`humanbody.replay.demo_trajectory`][humanbody.replay.demo_trajectory] with made-up ground
+reactions, the default for the
 Dumas subjects.
 
 With ``--opensim-setup SETUP.xml`` the replay is of that OpenSim inverse-dynamics trial
-instead (:func:`replay_trial`): the trial's own body (``--bsip``) and motion
-(:func:`humanbody.io.opensim_trial.load_opensim_trial`), each foot's measured ground
+instead (`replay_trial`): the trial's own body (``--bsip``) and motion
+([`humanbody.io.opensim_trial.load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]),
+each foot's measured ground
 reaction drawn as an arrow from its centre of pressure where that foot is loaded.
 ``--subject`` and ``--motion`` do not apply then.
 
 ``--look human`` dresses the body in example-robot-data's human meshes, fitted to the
-model's segments and to the subject's stature (:mod:`humanbody.replay_skin`), instead of
+model's segments and to the subject's stature (`humanbody.replay_skin`), instead of
 the paper's equivalent ellipsoids (``--look ellipsoids``, the default), for every motion.
 
 Examples::
@@ -70,8 +74,9 @@ _BSIP_CHOICES = ("dumas2007", "winter1990", "model")
 
 
 def subject_named(name: str) -> Subject:
-    """The subject of a ``--subject`` choice: :func:`humanbody.subjects.winter_subject` or
-    :func:`humanbody.subjects.dumas_mean_subject`."""
+    """The subject of a ``--subject`` choice:
+    [`humanbody.subjects.winter_subject`][humanbody.subjects.winter_subject] or
+    [`humanbody.subjects.dumas_mean_subject`][humanbody.subjects.dumas_mean_subject]."""
     from .subjects import dumas_mean_subject, winter_subject
 
     if name == "winter":
@@ -151,11 +156,13 @@ def replay_trial(
 ) -> tuple[BodyModel, ReplayTrajectory]:
     """The body and replay of an OpenSim inverse-dynamics setup's trial.
 
-    The trial (:func:`humanbody.io.opensim_trial.load_opensim_trial`) on its own model
-    (:func:`humanbody.model.load_model` of its subject), with each foot's measured reaction
-    where the inverse dynamics applies it (:func:`humanbody.inverse.inverse_dynamics`, the
+    The trial ([`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]) on its
+    own model ([`load_model`][humanbody.model.load_model] of its subject), with each foot's
+    measured reaction where the inverse dynamics applies it
+    ([`humanbody.inverse.inverse_dynamics`][humanbody.inverse.inverse_dynamics], the
     left foot on its own motion, no cycle assumed), drawn at its centre of pressure by
-    :func:`humanbody.replay.replay_from_inverse`: an arrow per loaded foot, none on an
+    [`humanbody.replay.replay_from_inverse`][humanbody.replay.replay_from_inverse]: an arrow per
+    loaded foot, none on an
     unloaded one.
 
     Args:
@@ -174,7 +181,7 @@ def replay_trial(
 def _trial_motion(
     setup_path: str | os.PathLike[str], bsip: str
 ) -> tuple[BodyModel, ReplayTrajectory, float]:
-    """:func:`replay_trial` and the trial subject's height [m]."""
+    """`replay_trial` and the trial subject's height [m]."""
     from .inverse import inverse_dynamics
     from .io.opensim_trial import load_opensim_trial
     from .model import load_model

@@ -1,21 +1,23 @@
 """Replay a motion of the body in meshcat: live in a browser, or as one self-contained HTML.
 
-The scene (built by :func:`build_scene`) draws
+The scene (built by [`build_scene`][humanbody.replay.build_scene]) draws
 
 * every segment as its equivalent uniform ellipsoid (:func:`humanbody.anthropometry.
   equivalent_ellipsoid` of the link's inertia in the model), coloured with
-  :data:`humanbody.urdf.SEGMENT_COLOURS`; or, with ``look="human"``, as the human meshes
-  of example-robot-data fitted to the links (:mod:`humanbody.replay_skin`), in the same
+  [`humanbody.urdf.SEGMENT_COLOURS`][humanbody.urdf.SEGMENT_COLOURS]; or, with ``look="human"``, as
+  the human meshes
+  of example-robot-data fitted to the links (`humanbody.replay_skin`), in the same
   colours;
 * the ground, the plane y = 0 of the world, as a light grey slab with a dark stripe every
   0.5 m, so that walking forward is visible;
 * the 8 sole contact points as small yellow spheres;
 * when the trajectory carries them, the ground reaction force of each foot as a magenta
   arrow from its centre of pressure, **1 m of arrow per 1000 N**
-  (:data:`FORCE_SCALE_M_PER_N`).
+  ([`FORCE_SCALE_M_PER_N`][humanbody.replay.FORCE_SCALE_M_PER_N]).
 
 Frames: the world is Winter's (X forward, Y up, Z to the subject's right) while meshcat's
-is Z up, so the whole scene hangs under one node rotated by :data:`ROTATION_WORLD_TO_MESHCAT`
+is Z up, so the whole scene hangs under one node rotated by
+[`ROTATION_WORLD_TO_MESHCAT`][humanbody.replay.ROTATION_WORLD_TO_MESHCAT]
 (world (x, y, z) → meshcat (x, −z, y), +90° about X, a proper rotation). Under it a
 "follow" node translates the world by minus the pelvis x (and a fixed height), so that the
 walker stays at meshcat's origin, where the camera looks: the ground slides under the
@@ -26,10 +28,12 @@ draws it: walking to the right of the screen, counter-clockwise positive.
 Two ways to show a trajectory (anything with ``time_s`` (n,) and ``q`` (n, nq), and
 optionally ``contact_force_N`` and ``cop_m`` (n, 2, 3), feet in the order right, left):
 
-* :func:`write_replay_html` writes meshcat's ``static_html()`` of the scene with a meshcat
+* [`write_replay_html`][humanbody.replay.write_replay_html] writes meshcat's ``static_html()`` of
+  the scene with a meshcat
   ``Animation``; the file holds the viewer's JavaScript and every keyframe, and opens with
   no network. No server or port is needed: meshcat's own server logic runs in process.
-* :func:`serve_replay` starts meshcat's server as a subprocess listening on one host
+* [`serve_replay`][humanbody.replay.serve_replay] starts meshcat's server as a subprocess listening
+  on one host
   (127.0.0.1 by default, whereas meshcat alone listens on every interface), plays the
   motion in a loop at real speed and serves until Ctrl-C, SIGTERM or ``duration_s``. The
   subprocess is stopped on every way out (try/finally, atexit, and a watchdog in the
@@ -113,7 +117,7 @@ FORCE_COLOUR = (0.80, 0.10, 0.80, 1.0)
 GROUND_COLOUR = (0.82, 0.82, 0.82, 1.0)
 STRIPE_COLOUR = (0.45, 0.45, 0.45, 1.0)
 #: How the segments can be drawn: the paper's equivalent ellipsoids (the default) or
-#: example-robot-data's human meshes (:mod:`humanbody.replay_skin`).
+#: example-robot-data's human meshes (`humanbody.replay_skin`).
 LOOKS = ("ellipsoids", "human")
 
 _ROOT = "humanbody"
@@ -185,7 +189,8 @@ class ReplayTrajectory:
     @classmethod
     def from_trajectory(cls, trajectory: object) -> ReplayTrajectory:
         """Read ``time_s``, ``q`` and the optional ``contact_force_N``, ``cop_m`` of any
-        object that has them (a :class:`ReplayTrajectory` is returned as it is)."""
+        object that has them (a [`ReplayTrajectory`][humanbody.replay.ReplayTrajectory] is returned
+        as it is)."""
         if isinstance(trajectory, ReplayTrajectory):
             return trajectory
         missing = [n for n in ("time_s", "q") if not hasattr(trajectory, n)]
@@ -310,7 +315,7 @@ def demo_trajectory(
 
 @dataclass(frozen=True)
 class ReplayScene:
-    """What :func:`build_scene` drew, for drawing frames into it.
+    """What [`build_scene`][humanbody.replay.build_scene] drew, for drawing frames into it.
 
     Attributes:
         links: Link names drawn, each a node moved to its frame placement.
@@ -321,7 +326,7 @@ class ReplayScene:
             (the subject's right) [m].
         camera_fov_deg: Vertical field of view of the camera [deg].
         ground_x_m: (min, max) world x of the drawn ground [m].
-        look: How the segments are drawn, one of :data:`LOOKS`.
+        look: How the segments are drawn, one of [`LOOKS`][humanbody.replay.LOOKS].
     """
 
     links: tuple[str, ...]
@@ -359,7 +364,8 @@ def link_ellipsoid(body_model: BodyModel, link: str) -> Ellipsoid:
 
     The link's inertia is the one its parent joint carries in the model (a humanbody
     model has one massive link per joint), moved into the link frame; the ellipsoid is
-    :func:`humanbody.anthropometry.equivalent_ellipsoid` of it.
+    [`humanbody.anthropometry.equivalent_ellipsoid`][humanbody.anthropometry.equivalent_ellipsoid]
+    of it.
 
     Raises:
         ModelError: The link is not in the model or has no mass.
@@ -407,7 +413,8 @@ def build_scene(
 
     Everything goes under the node ``humanbody`` (replaced if it exists); meshcat's grid,
     axes and background are hidden and the default camera is replaced by one on the
-    subject's right. Nothing moves until :func:`draw_frame` or an animation places it.
+    subject's right. Nothing moves until [`draw_frame`][humanbody.replay.draw_frame] or an
+    animation places it.
 
     Args:
         visualizer: A ``meshcat.Visualizer`` (for example ``MeshcatServer.visualizer``).
@@ -417,12 +424,13 @@ def build_scene(
         camera_fov_deg: Vertical field of view [deg].
         look: ``"ellipsoids"``, each segment's equivalent ellipsoid, or ``"human"``,
             example-robot-data's human meshes fitted to the links
-            (:func:`humanbody.replay_skin.human_skin`). The camera is the same for both.
+            (`humanbody.replay_skin.human_skin`). The camera is the same for both.
         stature_m: With ``look="human"``: the subject's height [m], which sizes the upper
             body (default: scaled like the model's legs).
 
     Returns:
-        The scene description for :func:`draw_frame` and :func:`build_animation`.
+        The scene description for [`draw_frame`][humanbody.replay.draw_frame] and
+        [`build_animation`][humanbody.replay.build_animation].
 
     Raises:
         InputError: A bad argument.
@@ -569,7 +577,7 @@ def compute_node_poses(
     Args:
         body_model: The model of the scene.
         data: Its scratch memory (forward kinematics is computed into it).
-        scene: From :func:`build_scene`.
+        scene: From [`build_scene`][humanbody.replay.build_scene].
         q: Configuration, shape (nq,).
         force_N: Force on each foot in the world [N], shape (2, 3), right, left.
         cop_m: Centre of pressure of each foot in the world [m], shape (2, 3).
@@ -611,7 +619,7 @@ def draw_frame(
 
     Args:
         visualizer: The visualizer the scene was built in.
-        scene: From :func:`build_scene`.
+        scene: From [`build_scene`][humanbody.replay.build_scene].
         body_model: The same model.
         q: Configuration, shape (nq,).
         contact_force_N: Force on each foot in the world [N], shape (2, 3), right, left.
@@ -653,7 +661,8 @@ def build_animation(
     speed: float = 1.0,
     max_fps: float = 60.0,
 ) -> Animation:
-    """A meshcat ``Animation`` of a trajectory in a scene from :func:`build_scene`.
+    """A meshcat ``Animation`` of a trajectory in a scene from
+    [`build_scene`][humanbody.replay.build_scene].
 
     Keyframes are samples of the trajectory (at most ``max_fps`` per second of motion,
     no interpolation of the data); meshcat interpolates between them linearly (positions)
@@ -778,9 +787,11 @@ def write_replay_html(
         speed: Playback speed, 1 = real time.
         start_s: Begin the replay at this trajectory time [s] (default: its first sample).
         max_fps: Most keyframes per second of motion [Hz].
-        look: ``"ellipsoids"`` or ``"human"`` (see :func:`build_scene`); the human meshes
+        look: ``"ellipsoids"`` or ``"human"`` (see [`build_scene`][humanbody.replay.build_scene]);
+            the human meshes
             add about 2 MB to the file.
-        stature_m: With ``look="human"``: the subject's height [m] (see :func:`build_scene`).
+        stature_m: With ``look="human"``: the subject's height [m] (see
+            [`build_scene`][humanbody.replay.build_scene]).
 
     Returns:
         The path written.
@@ -943,7 +954,8 @@ class _LoopbackWindow(ViewerWindow):
 class MeshcatServer:
     """A meshcat server subprocess and a visualizer connected to it.
 
-    Make one with :func:`start_meshcat_server`; stop it with :meth:`close` or a ``with``
+    Make one with [`start_meshcat_server`][humanbody.replay.start_meshcat_server]; stop it with
+    `close` or a ``with``
     block. It is also stopped at interpreter exit, and it stops by itself when the process
     that started it dies.
 
@@ -1171,14 +1183,16 @@ def serve_replay(
     Args:
         body_model: The model.
         trajectory: ``time_s``, ``q`` and optional ``contact_force_N``, ``cop_m``.
-        host: Address the web page is served on (see :func:`start_meshcat_server`).
+        host: Address the web page is served on (see
+            [`start_meshcat_server`][humanbody.replay.start_meshcat_server]).
         port: Web port, or ``None`` for the first free one from 7000.
         speed: Playback speed, 1 = real time.
         loop: Repeat the motion.
         duration_s: Stop serving after this long [s] (default: until interrupted).
         stream: Where the URL is printed (default ``sys.stdout``).
-        look: ``"ellipsoids"`` or ``"human"`` (see :func:`build_scene`).
-        stature_m: With ``look="human"``: the subject's height [m] (see :func:`build_scene`).
+        look: ``"ellipsoids"`` or ``"human"`` (see [`build_scene`][humanbody.replay.build_scene]).
+        stature_m: With ``look="human"``: the subject's height [m] (see
+            [`build_scene`][humanbody.replay.build_scene]).
 
     Returns:
         How it ended.
@@ -1272,14 +1286,16 @@ def serve_replay(
 
 
 def replay_from_simulation(body_model: BodyModel, simulation: object) -> ReplayTrajectory:
-    """A :class:`ReplayTrajectory` of a :class:`humanbody.forward.SimulationResult`, with
+    """A [`ReplayTrajectory`][humanbody.replay.ReplayTrajectory] of a
+    [`humanbody.forward.SimulationResult`][humanbody.forward.SimulationResult], with
     each foot's ground reaction drawn at its centre of pressure.
 
     Args:
         body_model: The body the simulation ran on (its contact frames are the points the
             forces act on, e.g. the sole points moved by the tuned offsets).
         simulation: ``time_s``, ``q``, ``contact_force_N`` (n, 4·k, 2) and
-            ``contact_sides`` (k side names) as :func:`humanbody.forward.simulate` returns.
+            ``contact_sides`` (k side names) as
+            [`humanbody.forward.simulate`][humanbody.forward.simulate] returns.
 
     Returns:
         The motion with ``contact_force_N`` and ``cop_m`` per foot (right, left); a foot
@@ -1316,7 +1332,8 @@ def replay_from_inverse(
     body_model: BodyModel, trajectory: object, result: object
 ) -> ReplayTrajectory:
     """A recorded motion with the ground reactions of an inverse-dynamics result
-    (:func:`humanbody.inverse.inverse_dynamics`: measured or from the contact model), each
+    ([`humanbody.inverse.inverse_dynamics`][humanbody.inverse.inverse_dynamics]: measured or from
+    the contact model), each
     drawn at its centre of pressure on the ground (y = 0, or the contact's ground height).
 
     Works for a cycle (Winter's stride) and for any trial (no cycle assumed): each foot and

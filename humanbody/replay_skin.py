@@ -4,12 +4,13 @@
 instead of the equivalent ellipsoids. The meshes are those of ``human_description`` in
 `example-robot-data <https://github.com/Gepetto/example-robot-data>`_ ("original work by
 Gepetto Team members", BSD-2-Clause), read at run time from the installed package
-(:func:`human_description_dir`); none is copied into humanbody.
+(`human_description_dir`); none is copied into humanbody.
 
 **Frames.** Every visual of ``human.urdf`` has ``rpy="0 0 0"``, and its link frames have
 X anterior (the toes of ``foot_mesh`` point to +X), Y up along the segment (the knee is
 at −Y of the hip) and Z to the right (the left hip is at −Z): the axes of the Dumas SCS
-that are this package's link frames (:mod:`humanbody.urdf`). So no mesh is rotated; each
+that are this package's link frames ([`humanbody.urdf`][humanbody.urdf]). So no mesh is rotated;
+each
 one is only scaled and shifted, by a diagonal affine map from the mesh's own coordinates
 (STL units, about a centimetre) into the link frame, computed once here and baked into the
 vertices (the drawn nodes stay rigid). With ``S`` the URDF's ``scale``, ``o`` its visual
@@ -395,7 +396,7 @@ def human_skin(body_model: BodyModel, stature_m: float | None = None) -> tuple[S
         body_model: The model (its links ``pelvis``, ``*_thigh``, ``*_shank``, ``*_foot``,
             joints ``*_knee``, ``*_ankle`` and sole points size the meshes).
         stature_m: The subject's height [m], which sizes the upper body; default: scaled
-            like the legs (:func:`body_scale`).
+            like the legs (`body_scale`).
 
     Returns:
         Pelvis first (pelvis, abdomen, torso, neck, head, then each arm), then per side
