@@ -267,6 +267,10 @@ def run(args: argparse.Namespace) -> int:
                 **look,
             )
             print(f"humanbody replay: stopped ({result.stopped_by}) after {result.served_s:.1f} s")
+            # The shell's convention for a program ended by a signal, as every command has.
+            code = {"interrupt": 130, "terminate": 143}.get(result.stopped_by)
+            if code is not None:
+                return code
         else:
             path = write_replay_html(
                 args.html,

@@ -1243,7 +1243,7 @@ def serve_replay(
             print(
                 f"humanbody replay: warning: serving on {host}, not only this machine: anyone"
                 " who can reach it may watch (there is no authentication)",
-                file=stream,
+                file=sys.stderr,
                 flush=True,
             )
         start = time.monotonic()

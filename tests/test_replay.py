@@ -770,7 +770,8 @@ def test_cli_serve_stops_cleanly_on_signal(signum):
         with socket.create_connection(("127.0.0.1", port), timeout=5):
             pass
         process.send_signal(signum)
-        assert process.wait(CHILD_TIMEOUT_S) == 0
+        # 130 after Ctrl-C, 143 after SIGTERM: the shell's convention, as every command's.
+        assert process.wait(CHILD_TIMEOUT_S) == 128 + int(signum)
         assert "stopped" in within(process.stdout.read, what="the stopped replay's output")
         assert wait_until(lambda: not alive(servers[0]), 2.0)
         assert port_free(port)
