@@ -143,6 +143,19 @@ def test_treadmill_frame_changes_no_moment(trials):
         assert np.ptp(ankle_x) < 0.25 * np.ptp(lab_x)
 
 
+def test_the_lumped_upper_body_turns_with_the_torso(trials):
+    """The planar pelvis carries the upper body, so it is turned like OpenSim's torso:
+    about pelvis_tilt + lumbar_extension (both about the same Z axis; the pelvis's list and
+    rotation of a few degrees couple in at second order: 1° bound)."""
+    trial = trials["dumas2007"]
+    ik = read_storage(DATA / "subject01_walk1_ik.mot")
+    rows = (ik.time_s >= 0.4 - 1e-9) & (ik.time_s <= 1.6 + 1e-9)
+    expected = np.radians(ik.column("pelvis_tilt") + ik.column("lumbar_extension"))[rows]
+    pitch = trial.trajectory.pitch_rad["pelvis"]
+    # The coordinates are low-passed at 6 Hz first; the raw file is within 0.3° of that.
+    np.testing.assert_allclose(pitch, expected, atol=np.radians(1.0))
+
+
 def test_trial_subject_and_notes(trials):
     """Mass from the model (72.6 kg), lengths from the posed joints, the hips' separation
     reported (~2 cm here)."""

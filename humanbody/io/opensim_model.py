@@ -354,11 +354,14 @@ class OsimPoses:
             column k is the pelvis body's k-th axis expressed in ground; read-only.
         landmark_sources: Landmark name -> the OpenSim point used for it (e.g.
             ``"marker R.Heel on calcn_r"``, ``"origin of knee_r's child frame"``).
+        torso_rotation_in_ground: The same for the model's ``torso`` body, (n, 3, 3), or
+            ``None`` when it has none.
     """
 
     landmarks_in_ground_m: Mapping[str, np.ndarray]
     pelvis_rotation_in_ground: np.ndarray
     landmark_sources: Mapping[str, str] = field(default_factory=dict)
+    torso_rotation_in_ground: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         rotation = finite_array(
@@ -376,6 +379,11 @@ class OsimPoses:
                 f"got an error of {orthonormality:.3g}"
             )
         object.__setattr__(self, "pelvis_rotation_in_ground", _readonly(rotation))
+        if self.torso_rotation_in_ground is not None:
+            torso = finite_array(
+                "torso_rotation_in_ground", self.torso_rotation_in_ground, (n, 3, 3)
+            )
+            object.__setattr__(self, "torso_rotation_in_ground", _readonly(torso))
         object.__setattr__(
             self,
             "landmarks_in_ground_m",
@@ -390,6 +398,10 @@ class OsimPoses:
     def n_frames(self) -> int:
         """Number of frames."""
         return int(self.pelvis_rotation_in_ground.shape[0])
+
+
+#: The trunk's body in gait2354, gait2392 and Rajagopal 2015.
+TORSO_BODY = "torso"
 
 
 def _resolve_markers(
@@ -574,10 +586,13 @@ def compute_osim_poses(
         coordinates = [coordinate_set.get(name) for name in names]
         assemble = _has_enforced_constraints(model, state)
         pelvis = bodies["pelvis"]
+        body_set = model.getBodySet()
+        torso = body_set.get(TORSO_BODY) if body_set.contains(TORSO_BODY) else None
 
         n = table.shape[0]
         points = {name: np.empty((n, 3)) for name in LANDMARK_NAMES}
         rotations = np.empty((n, 3, 3))
+        torso_rotations = np.empty((n, 3, 3)) if torso is not None else None
         for frame in range(n):
             row = table[frame]
             for coordinate, value in zip(coordinates, row, strict=True):
@@ -588,10 +603,13 @@ def compute_osim_poses(
             for name in LANDMARK_NAMES:
                 points[name][frame] = _vec3(readers[name](state))
             rotations[frame] = _mat33(pelvis.getTransformInGround(state).R().asMat33())
+            if torso is not None:
+                torso_rotations[frame] = _mat33(torso.getTransformInGround(state).R().asMat33())
     return OsimPoses(
         landmarks_in_ground_m=points,
         pelvis_rotation_in_ground=rotations,
         landmark_sources=sources,
+        torso_rotation_in_ground=torso_rotations,
     )
 
 

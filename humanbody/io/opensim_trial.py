@@ -439,7 +439,12 @@ def load_opensim_trial(
     time_s, names, values = _coordinates(setup, info)
     poses = compute_osim_poses(setup.model_file, names, values)
     landmarks = dict(poses.landmarks_in_ground_m)
-    rotation = np.asarray(poses.pelvis_rotation_in_ground)
+    # The planar pelvis carries the lumped upper body (two thirds of the mass) rigidly, so
+    # it is turned like the trunk: the torso's orientation where the model has one (its
+    # lumbar joint bends 18-20° on subject01), else the pelvis's. The hips stay where they
+    # were measured either way.
+    trunk = poses.torso_rotation_in_ground
+    rotation = np.asarray(trunk if trunk is not None else poses.pelvis_rotation_in_ground)
     pelvis_pitch = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
     lengths = compute_segment_lengths(landmarks)
     reactions, plate_force = _reactions(setup, info, time_s)
