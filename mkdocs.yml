@@ -5,6 +5,7 @@ docs_dir: docs
 nav:
   - Getting started: index.md
   - Your own trial: trial.md
+  - Many trials: batch.md
   - Conventions: conventions.md
   - Body model: body-model.md
   - Contact and inverse dynamics: inverse.md

@@ -74,16 +74,22 @@ def main(argv: list[str] | None = None) -> int:
     specs = manifest_specs(rows)
     with tempfile.TemporaryDirectory(prefix="humanbody-batch-bench-") as tmp:
         tmp = Path(tmp)
-        started = time.perf_counter()
+        load_before = os.getloadavg()
+        started, sequential_cpu = time.perf_counter(), 0.0
         for spec in specs:
             result = run_trial(spec, tmp / "sequential")
             assert result["status"] == "ok", result
+            sequential_cpu += result["cpu_s"]
         sequential = time.perf_counter() - started
 
         started = time.perf_counter()
         summary = run_batch(rows, tmp / "batch", n_workers=args.workers, progress=False)
         batch = time.perf_counter() - started
         assert summary.n_errors == 0 and len(summary.computed) == args.trials
+        batch_cpu = sum(
+            json.loads((tmp / "batch" / spec.trial / "trial.json").read_text())["cpu_s"]
+            for spec in specs
+        )
 
         # The same on a cluster already up (the cost of starting it left out).
         with _dask_client(args.workers, None) as client:  # the cluster run_batch starts
@@ -102,6 +108,9 @@ def main(argv: list[str] | None = None) -> int:
         "ratio": sequential / batch,
         "ratio_warm_cluster": sequential / warm,
         "sequential_per_trial_s": sequential / args.trials,
+        "sequential_cpu_per_trial_s": sequential_cpu / args.trials,
+        "batch_cpu_per_trial_s": batch_cpu / args.trials,
+        "load_average_1min_before_after": [load_before[0], os.getloadavg()[0]],
         "engine": overhead,
         "python": sys.version.split()[0],
     }
@@ -116,6 +125,10 @@ def main(argv: list[str] | None = None) -> int:
         )
         print(f"  batch (local cluster){batch:7.1f} s  ratio {sequential / batch:.2f}x")
         print(f"  batch, cluster up    {warm:7.1f} s  ratio {sequential / warm:.2f}x")
+        print(
+            f"  CPU per trial: sequential {sequential_cpu / args.trials:.2f} s, in a worker"
+            f" {batch_cpu / args.trials:.2f} s; load average {load_before[0]:.1f} before"
+        )
         print(
             f"  engine: trivial task round trip {overhead['round_trip_median_ms']:.1f} ms"
             f" (median; p90 {overhead['round_trip_p90_ms']:.1f} ms), in a burst of"

@@ -606,7 +606,7 @@ def run_trial(
             "computed": False,
             "wall_s": 0.0,
         }
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), time.process_time()
     out.parent.mkdir(parents=True, exist_ok=True)
     with staged_folder(out, force=True, what=f"trial {spec.trial!r}") as staging:
         with _captured_output(staging / "log.txt"):
@@ -622,6 +622,7 @@ def run_trial(
                 "steps": list(steps),
                 "inputs": _fingerprint(spec, steps),
                 "wall_s": round(wall, 3),
+                "cpu_s": round(time.process_time() - cpu, 3),
             },
         )
     return {
@@ -630,6 +631,7 @@ def run_trial(
         "error": error,
         "computed": True,
         "wall_s": wall,
+        "cpu_s": time.process_time() - cpu,
     }
 
 
@@ -904,8 +906,8 @@ def _dask_client(n_workers: int, scheduler: str | None) -> Iterator[object]:
     import dask
 
     # Workers as fast as this process: without the nanny's MALLOC_TRIM_THRESHOLD_ (glibc
-    # then returns memory to the system on every large free, 1.3-1.7x slower on these
-    # numpy-heavy fits) and without the statistical profiler sampling the stack every 10 ms.
+    # then returns memory to the system on every large free: these numpy-heavy fits run
+    # 1.2-1.4x slower, docs/batch.md) and without the profiler sampling stacks every 10 ms.
     environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
     environ.pop("MALLOC_TRIM_THRESHOLD_", None)
     settings = {
