@@ -19,6 +19,7 @@ import os
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 
 import numpy as np
@@ -42,6 +43,7 @@ __all__ = [
     "scale_contact_to_body_weight",
     "trial_reference",
     "tune_trial_contact",
+    "winter_tuned_contact",
     "with_opensim_reference",
     "write_moments_sto",
 ]
@@ -282,13 +284,12 @@ def scale_contact_to_body_weight(
     )
 
 
-def predict_with_winter_contact(trial: Trial, *, body: BodyModel | None = None) -> dict:
-    """The cross-trial test: the contact tuned on Winter's stride (the default tuning),
-    scaled by body weight, predicting the trial's reactions; once with Winter's sole
-    offsets as tuned (they also absorb his markers' height above his floor), once with the
-    trial's own sole on its floor (offsets zero, the ground at the plates' height)."""
-    from dataclasses import replace
-
+@cache
+def winter_tuned_contact() -> tuple[ContactParams, np.ndarray, float]:
+    """The contact tuned on Winter's stride by the default tuning (his subject, Dumas'
+    inertials, the left foot half a stride later): constants, sole offsets (a read-only
+    (4, 2) array) and his body mass [kg]. Computed once per process: it depends on the
+    packaged data alone."""
     from .compare import winter_reference
     from .fit import fit_contact
     from .gait import load_winter
@@ -299,12 +300,26 @@ def predict_with_winter_contact(trial: Trial, *, body: BodyModel | None = None) 
     subject = winter_subject()
     winter_body = load_model(subject)
     stride = winter_stride_trajectory(winter_body, gait)
-    winter = fit_contact(
+    fit = fit_contact(
         winter_body, stride, winter_reference(gait, stride), left_foot="shifted_right"
     )
-    scaled = scale_contact_to_body_weight(winter.params, subject.body_mass_kg, trial.body_mass_kg)
+    offsets = np.array(fit.sole_offsets_m)
+    offsets.flags.writeable = False
+    return fit.params, offsets, subject.body_mass_kg
+
+
+def predict_with_winter_contact(trial: Trial, *, body: BodyModel | None = None) -> dict:
+    """The cross-trial test: the contact tuned on Winter's stride
+    ([`winter_tuned_contact`][humanbody.trial_analysis.winter_tuned_contact]), scaled by
+    body weight, predicting the trial's reactions; once with Winter's sole offsets as tuned
+    (they also absorb his markers' height above his floor), once with the trial's own sole
+    on its floor (offsets zero, the ground at the plates' height)."""
+    from dataclasses import replace
+
+    params, offsets, winter_mass_kg = winter_tuned_contact()
+    scaled = scale_contact_to_body_weight(params, winter_mass_kg, trial.body_mass_kg)
     floor = float(trial.notes.get("floor_height_m", 0.0))
-    _, as_tuned = predict_trial_reactions(trial, scaled, winter.sole_offsets_m, body=body)
+    _, as_tuned = predict_trial_reactions(trial, scaled, offsets, body=body)
     _, at_floor = predict_trial_reactions(
         trial, replace(scaled, ground_height_m=floor), np.zeros((4, 2)), body=body
     )
@@ -314,7 +329,7 @@ def predict_with_winter_contact(trial: Trial, *, body: BodyModel | None = None) 
             "K_y_N_per_m": scaled.K_y_N_per_m,
             "D_x_Ns_per_m": scaled.D_x_Ns_per_m,
             "D_y_Ns_per_m": scaled.D_y_Ns_per_m,
-            "body_weight_ratio": trial.body_mass_kg / subject.body_mass_kg,
+            "body_weight_ratio": trial.body_mass_kg / winter_mass_kg,
         },
         "with_winter_sole_offsets": as_tuned,
         "with_trial_sole_at_floor": at_floor,

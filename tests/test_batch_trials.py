@@ -20,9 +20,7 @@ import time
 from pathlib import Path
 
 import pytest
-
-pytest.importorskip("dask.distributed")
-pytest.importorskip("opensim")
+from opensim_peer import require_opensim
 
 from humanbody.cli import main as humanbody_main
 from humanbody.dataset import (
@@ -35,6 +33,18 @@ from humanbody.dataset import (
     run_batch,
 )
 from humanbody.exceptions import InputError
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _engine_and_peer():
+    """Dask (the batch's engine) and OpenSim (the trials'): skipped without them, except on
+    CI (the test extra installs both), where a missing one fails."""
+    if os.environ.get("CI"):
+        import dask.distributed  # noqa: F401
+    else:
+        pytest.importorskip("dask.distributed")
+    require_opensim()
+
 
 DATA = Path(__file__).resolve().parents[1] / "humanbody" / "data" / "opensim_subject01_walk1"
 SETUP = "subject01_Setup_InverseDynamics.xml"
