@@ -1267,12 +1267,14 @@ class _Evaluator:
                     [x for x, _ in tasks], tasks[0][1], self.n_workers
                 )
             except SimulationError:
-                pass
-            else:
+                # Some perturbed rollout diverged: evaluate them one by one here, each
+                # failure becoming its own penalty column. Not in a forked pool: this
+                # process runs threads (Pinocchio's pool, Numba), and a fork taken while one
+                # of them holds a lock can hang the child.
                 self.n_evaluations += len(tasks)
-                return columns
-            if self.pool is None:
-                self._start_pool()
+                return [self.problem.residual(*task) for task in tasks]
+            self.n_evaluations += len(tasks)
+            return columns
         return self._map(tasks)
 
     def residual(self, x: np.ndarray, steps: int | None = None) -> np.ndarray:
