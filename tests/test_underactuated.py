@@ -399,9 +399,10 @@ def test_simulate_json_has_the_documented_keys(capsys):
 @pytest.mark.parametrize(
     ("argv", "code", "message"),
     [
-        (["--dt-s", "-0.001"], 1, "dt_s"),
-        (["--levels", "0"], 1, "n_levels"),
-        (["--starts", "0"], 1, "n_starts"),
+        # Out-of-range numbers are usage errors: refused by the parser before any work.
+        (["--dt-s", "-0.001"], 2, "--dt-s: must be from 1e-05 to 0.005 s"),
+        (["--levels", "0"], 2, "--levels: must be an integer from 1 to 50"),
+        (["--starts", "0"], 2, "--starts: must be an integer from 1 to 20"),
         (["--integrator", "euler"], 2, "invalid choice"),
         (["--contact", "soft"], 2, "invalid choice"),
     ],
