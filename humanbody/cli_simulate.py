@@ -139,6 +139,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plots", metavar="DIR", default=None, help="write figures 5 and 6 (PNG) into DIR"
     )
+    parser.add_argument(
+        "--csv",
+        metavar="PATH",
+        default=None,
+        help="write the simulated motion (root and joint angles, velocities, torques, each"
+        " foot's ground reaction) as a per-sample table",
+    )
+    parser.add_argument("--force", action="store_true", help="overwrite an existing --csv file")
 
 
 def _contact(args, body, trajectory, trial, config, contact_source):
@@ -401,7 +409,20 @@ def run(args: argparse.Namespace) -> int:
     """Run ``humanbody simulate`` with parsed arguments; returns the exit code."""
     from .underactuated import UPRIGHT_PELVIS_HEIGHT_M
 
+    csv_path = getattr(args, "csv", None)
+    if csv_path is not None:
+        target = Path(csv_path)
+        if target.exists() and not args.force:
+            raise InputError(f"--csv {csv_path!r} exists; pass --force to replace it")
+        if not target.parent.is_dir():
+            raise InputError(f"--csv {csv_path!r}: the folder does not exist")
     computed = compute_simulation(args)
+    if csv_path is not None:
+        from .io.tables import write_simulation_csv
+
+        write_simulation_csv(
+            csv_path, computed.result.simulation, computed.contact_body, overwrite=True
+        )
     if args.json:
         print(json.dumps(computed.document))
         return 0

@@ -570,6 +570,8 @@ class InverseDynamicsResult:
         contact_forces: Per-point forces of the contact law (right heel → toe, left heel →
             toe; warm-up samples dropped), else ``None``.
         left_foot: How the left foot's contact was evaluated.
+        joint_angle_rad: Joint name → the motion's joint angle [rad], (n,) (hip flexion,
+            knee extension and ankle dorsiflexion positive).
     """
 
     time_s: np.ndarray
@@ -586,6 +588,7 @@ class InverseDynamicsResult:
     sole_offsets_m: np.ndarray
     contact_forces: ContactForces | None
     left_foot: str
+    joint_angle_rad: Mapping[str, np.ndarray] | None = None
 
     @property
     def n_samples(self) -> int:
@@ -786,4 +789,7 @@ def inverse_dynamics(
         sole_offsets_m=_readonly(offsets),
         contact_forces=contact_forces,
         left_foot=left_foot,
+        joint_angle_rad=_readonly_map(
+            {name: trajectory.q[:, body.q_index(name)] for name in JOINT_NAMES}
+        ),
     )
