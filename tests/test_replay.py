@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
-from matplotlib.colors import rgb_to_hsv
+from browser import colour_mask, hsv, hue_mask, project
 
 from humanbody.anthropometry import Subject, compute_body_segments, equivalent_ellipsoid
 from humanbody.cli_replay import main as cli_main
@@ -118,42 +118,6 @@ def sample_at(traj: ReplayTrajectory, t_s: float) -> int:
 
 
 # --------------------------------------------------------------------------- image helpers
-
-
-def project(scene, pelvis_x_m: float, points_m: np.ndarray) -> np.ndarray:
-    """Pixel (column, row) of world points for the intended camera: on the +Z side at
-    ``camera_distance_m``, looking along −Z at (pelvis x, look height, 0)."""
-    points_m = np.atleast_2d(points_m)
-    focal_px = 0.5 * SIZE[1] / math.tan(math.radians(scene.camera_fov_deg) / 2.0)
-    depth = scene.camera_distance_m - points_m[:, 2]
-    column = 0.5 * SIZE[0] + focal_px * (points_m[:, 0] - pelvis_x_m) / depth
-    row = 0.5 * SIZE[1] - focal_px * (points_m[:, 1] - scene.look_height_m) / depth
-    return np.column_stack([column, row])
-
-
-def hsv(image: np.ndarray) -> np.ndarray:
-    return rgb_to_hsv(image.astype(float) / 255.0)
-
-
-def hue_mask(image: np.ndarray, rgba, hue_tol: float = 0.045) -> np.ndarray:
-    """Pixels with the hue of ``rgba`` and clearly coloured: lighting scales a lit
-    material's colour, keeping its hue, and adds a little white, which lowers saturation.
-    A right segment and its left twin share a hue (the left is a darker shade)."""
-    reference = rgb_to_hsv(np.array(rgba[:3]))
-    pixels = hsv(image)
-    distance = np.abs(pixels[..., 0] - reference[0])
-    distance = np.minimum(distance, 1.0 - distance)
-    return (distance < hue_tol) & (pixels[..., 1] > 0.4) & (pixels[..., 2] > 0.1)
-
-
-def colour_mask(image: np.ndarray, rgba, value_tol: float = 0.22) -> np.ndarray:
-    """Pixels of one segment's own colour: its hue, and a brightness within ±22 % of its
-    colour's, which tells a right segment from its darker left twin (±22 %: the spread of
-    brightness over the camera-facing middle of an ellipsoid under meshcat's lights, seen
-    to be ±15 %; the twins' shades differ by 40 % or more)."""
-    value = rgb_to_hsv(np.array(rgba[:3]))[2]
-    brightness = hsv(image)[..., 2]
-    return hue_mask(image, rgba) & (np.abs(brightness - value) < value_tol * value)
 
 
 def grey_body_mask(image: np.ndarray) -> np.ndarray:

@@ -11,14 +11,13 @@ arrow, from the loaded foot's centre of pressure along its measured force.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 
 import browser  # tests/browser.py, on sys.path under pytest
 import numpy as np
 import pinocchio as pin
 import pytest
-from matplotlib.colors import rgb_to_hsv
+from browser import colour_mask, hue_mask, project
 from opensim_peer import require_opensim
 
 import humanbody
@@ -93,34 +92,6 @@ def single_support_times(trial) -> dict[str, float]:
 
 
 # --------------------------------------------------------------------------- image helpers
-
-
-def project(scene, pelvis_x_m: float, points_m: np.ndarray) -> np.ndarray:
-    """Pixel (column, row) of world points for the intended camera: on the +Z side at
-    ``camera_distance_m``, looking along −Z at (pelvis x, look height, 0)."""
-    points_m = np.atleast_2d(points_m)
-    focal_px = 0.5 * SIZE[1] / math.tan(math.radians(scene.camera_fov_deg) / 2.0)
-    depth = scene.camera_distance_m - points_m[:, 2]
-    column = 0.5 * SIZE[0] + focal_px * (points_m[:, 0] - pelvis_x_m) / depth
-    row = 0.5 * SIZE[1] - focal_px * (points_m[:, 1] - scene.look_height_m) / depth
-    return np.column_stack([column, row])
-
-
-def hue_mask(image: np.ndarray, rgba, hue_tol: float = 0.045) -> np.ndarray:
-    """Pixels of the hue of ``rgba``, clearly coloured (lighting keeps a hue)."""
-    reference = rgb_to_hsv(np.array(rgba[:3]))
-    pixels = rgb_to_hsv(image.astype(float) / 255.0)
-    distance = np.abs(pixels[..., 0] - reference[0])
-    distance = np.minimum(distance, 1.0 - distance)
-    return (distance < hue_tol) & (pixels[..., 1] > 0.4) & (pixels[..., 2] > 0.1)
-
-
-def colour_mask(image: np.ndarray, rgba, value_tol: float = 0.22) -> np.ndarray:
-    """Pixels of one segment's own colour: its hue and a brightness within ±22 % of its
-    colour's, which tells a right segment from its darker left twin (tests/test_replay.py)."""
-    value = rgb_to_hsv(np.array(rgba[:3]))[2]
-    brightness = rgb_to_hsv(image.astype(float) / 255.0)[..., 2]
-    return hue_mask(image, rgba) & (np.abs(brightness - value) < value_tol * value)
 
 
 def ellipsoid_centres(body, q: np.ndarray) -> dict[str, np.ndarray]:
