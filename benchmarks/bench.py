@@ -1,7 +1,7 @@
 """Speed benchmark of humanbody against MuJoCo and the C++ ABA limit (issue 6), and of an
 OpenSim trial's inverse dynamics against OpenSim's InverseDynamicsTool (issue 11).
 
-Runs the same measurements as ``humanbody bench`` (see :mod:`humanbody.cli_bench` for
+Runs the same measurements as ``humanbody bench`` (see :mod:`humanbody.cli.bench` for
 what is measured and how), in one process, and prints the table; ``--json`` prints the
 JSON document and ``--out FILE`` writes it too. MuJoCo is optional
 (``pip install "humanbody[bench]"``), and so is OpenSim (``pip install
@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import sys
 
-from humanbody.cli_bench import main
+from humanbody.cli.bench import main
 
 if __name__ == "__main__":
     sys.exit(main())

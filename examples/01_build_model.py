@@ -8,10 +8,10 @@ the model's total mass, and its joints.
 import tempfile
 from pathlib import Path
 
-from humanbody.anthropometry import compute_body_segments
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
-from humanbody.urdf import write_urdf
+from humanbody.model.anthropometry import compute_body_segments
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.model.urdf import write_urdf
 
 
 def main() -> None:

@@ -9,13 +9,13 @@ the tuned constants, and the metrics of the tuned contact over the right stance.
 """
 
 from humanbody.compare import compute_metrics, winter_reference
-from humanbody.fit import fit_contact
-from humanbody.gait import load_winter
-from humanbody.inverse import inverse_dynamics
+from humanbody.dynamics.inverse import inverse_dynamics
+from humanbody.dynamics.tuning import fit_contact
 from humanbody.io.winter import load_winter_trial
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
-from humanbody.trajectory import winter_stride_trajectory
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.trial.gait import load_winter
+from humanbody.trial.trajectory import winter_stride_trajectory
 
 
 def main() -> None:

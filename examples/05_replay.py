@@ -7,7 +7,7 @@ serve the same motion live instead. Prints the file's path and size.
 In Jupyter, draw into a loopback server and end the cell with meshcat's notebook cell::
 
     import math
-    from humanbody.replay import build_animation, build_scene, start_meshcat_server
+    from humanbody.replay.scene import build_animation, build_scene, start_meshcat_server
 
     server = start_meshcat_server()  # 127.0.0.1 only; server.close() stops it
     scene = build_scene(server.visualizer, body, forces=False)
@@ -19,10 +19,10 @@ In Jupyter, draw into a loopback server and end the cell with meshcat's notebook
 import sys
 from pathlib import Path
 
-from humanbody.model import load_model
-from humanbody.replay import write_replay_html
-from humanbody.subjects import winter_subject
-from humanbody.trajectory import winter_stride_trajectory
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.replay.scene import write_replay_html
+from humanbody.trial.trajectory import winter_stride_trajectory
 
 
 def main(out: str = "winter_stride.html") -> None:

@@ -14,8 +14,8 @@ from importlib import resources
 from pathlib import Path
 
 from humanbody.io.opensim_trial import load_opensim_trial
-from humanbody.trial import Trial
-from humanbody.trial_analysis import run_trial_inverse, with_opensim_reference, write_moments_sto
+from humanbody.pipeline.trial import run_trial_inverse, with_opensim_reference, write_moments_sto
+from humanbody.trial.types import Trial
 
 
 def main(out_dir: str) -> None:

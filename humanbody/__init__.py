@@ -15,18 +15,20 @@ from importlib import import_module
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # what static tools see; at run time the names load on first use
-    from .anthropometry import (
-        BodySegments,
-        FootGeometry,
-        SegmentInertia,
-        Subject,
-        compute_body_segments,
-        compute_segment_inertia,
-        equivalent_ellipsoid,
-    )
-    from .batch import simulate_batch
     from .compare import winter_reference
-    from .contact import ContactParams, compute_contact_forces
+    from .contact.law import ContactParams, compute_contact_forces
+    from .dynamics.batch import simulate_batch
+    from .dynamics.forward import (
+        ConstantTorque,
+        PassiveJoint,
+        PDTorque,
+        SimulationResult,
+        StepTorque,
+        forward_dynamics,
+        simulate,
+    )
+    from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
+    from .dynamics.tuning import ContactFit, fit_contact
     from .exceptions import (
         DataError,
         FitError,
@@ -36,44 +38,42 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
         ReplayError,
         SimulationError,
     )
-    from .fit import ContactFit, fit_contact
-    from .forward import (
-        ConstantTorque,
-        PassiveJoint,
-        PDTorque,
-        SimulationResult,
-        StepTorque,
-        forward_dynamics,
-        simulate,
-    )
-    from .frames import build_segment_frame, relative_rotation_from_landmarks, solve_wahba
-    from .gait import WinterGait, load_winter
-    from .inverse import InverseDynamicsResult, inverse_dynamics
     from .io.opensim_trial import load_opensim_trial
     from .io.winter import load_winter_trial
-    from .model import BodyModel, load_model
-    from .subjects import dumas_mean_subject, winter_subject
-    from .trajectory import Trajectory, winter_stride_trajectory
-    from .trial import FootEvents, FootPose, FootReaction, Trial, detect_foot_events
-    from .trial_analysis import run_trial_inverse, tune_trial_contact
-    from .underactuated import UnderactuatedConfig, UnderactuatedResult, fit_underactuated
-    from .urdf import build_urdf, write_urdf
+    from .model.anthropometry import (
+        BodySegments,
+        FootGeometry,
+        SegmentInertia,
+        Subject,
+        compute_body_segments,
+        compute_segment_inertia,
+        equivalent_ellipsoid,
+    )
+    from .model.frames import build_segment_frame, relative_rotation_from_landmarks, solve_wahba
+    from .model.load import BodyModel, load_model
+    from .model.subjects import dumas_mean_subject, winter_subject
+    from .model.urdf import build_urdf, write_urdf
+    from .pipeline.trial import run_trial_inverse, tune_trial_contact
+    from .trial.gait import WinterGait, load_winter
+    from .trial.trajectory import Trajectory, winter_stride_trajectory
+    from .trial.types import FootEvents, FootPose, FootReaction, Trial, detect_foot_events
+    from .underactuated.fit import UnderactuatedConfig, UnderactuatedResult, fit_underactuated
 
 __version__ = "0.1.0"
 
 #: Public name → the module (relative to the package) that defines it.
 _EXPORTS = {
-    "BodySegments": "anthropometry",
-    "FootGeometry": "anthropometry",
-    "SegmentInertia": "anthropometry",
-    "Subject": "anthropometry",
-    "compute_body_segments": "anthropometry",
-    "compute_segment_inertia": "anthropometry",
-    "equivalent_ellipsoid": "anthropometry",
-    "simulate_batch": "batch",
+    "BodySegments": "model.anthropometry",
+    "FootGeometry": "model.anthropometry",
+    "SegmentInertia": "model.anthropometry",
+    "Subject": "model.anthropometry",
+    "compute_body_segments": "model.anthropometry",
+    "compute_segment_inertia": "model.anthropometry",
+    "equivalent_ellipsoid": "model.anthropometry",
+    "simulate_batch": "dynamics.batch",
     "winter_reference": "compare",
-    "ContactParams": "contact",
-    "compute_contact_forces": "contact",
+    "ContactParams": "contact.law",
+    "compute_contact_forces": "contact.law",
     "DataError": "exceptions",
     "FitError": "exceptions",
     "HumanbodyError": "exceptions",
@@ -81,42 +81,42 @@ _EXPORTS = {
     "ModelError": "exceptions",
     "ReplayError": "exceptions",
     "SimulationError": "exceptions",
-    "ContactFit": "fit",
-    "fit_contact": "fit",
-    "ConstantTorque": "forward",
-    "PDTorque": "forward",
-    "PassiveJoint": "forward",
-    "SimulationResult": "forward",
-    "StepTorque": "forward",
-    "forward_dynamics": "forward",
-    "simulate": "forward",
-    "build_segment_frame": "frames",
-    "relative_rotation_from_landmarks": "frames",
-    "solve_wahba": "frames",
-    "WinterGait": "gait",
-    "load_winter": "gait",
-    "InverseDynamicsResult": "inverse",
-    "inverse_dynamics": "inverse",
+    "ContactFit": "dynamics.tuning",
+    "fit_contact": "dynamics.tuning",
+    "ConstantTorque": "dynamics.forward",
+    "PDTorque": "dynamics.forward",
+    "PassiveJoint": "dynamics.forward",
+    "SimulationResult": "dynamics.forward",
+    "StepTorque": "dynamics.forward",
+    "forward_dynamics": "dynamics.forward",
+    "simulate": "dynamics.forward",
+    "build_segment_frame": "model.frames",
+    "relative_rotation_from_landmarks": "model.frames",
+    "solve_wahba": "model.frames",
+    "WinterGait": "trial.gait",
+    "load_winter": "trial.gait",
+    "InverseDynamicsResult": "dynamics.inverse",
+    "inverse_dynamics": "dynamics.inverse",
     "load_opensim_trial": "io.opensim_trial",
     "load_winter_trial": "io.winter",
-    "BodyModel": "model",
-    "load_model": "model",
-    "dumas_mean_subject": "subjects",
-    "winter_subject": "subjects",
-    "Trajectory": "trajectory",
-    "winter_stride_trajectory": "trajectory",
-    "FootEvents": "trial",
-    "FootPose": "trial",
-    "FootReaction": "trial",
-    "Trial": "trial",
-    "detect_foot_events": "trial",
-    "run_trial_inverse": "trial_analysis",
-    "tune_trial_contact": "trial_analysis",
-    "UnderactuatedConfig": "underactuated",
-    "UnderactuatedResult": "underactuated",
-    "fit_underactuated": "underactuated",
-    "build_urdf": "urdf",
-    "write_urdf": "urdf",
+    "BodyModel": "model.load",
+    "load_model": "model.load",
+    "dumas_mean_subject": "model.subjects",
+    "winter_subject": "model.subjects",
+    "Trajectory": "trial.trajectory",
+    "winter_stride_trajectory": "trial.trajectory",
+    "FootEvents": "trial.types",
+    "FootPose": "trial.types",
+    "FootReaction": "trial.types",
+    "Trial": "trial.types",
+    "detect_foot_events": "trial.types",
+    "run_trial_inverse": "pipeline.trial",
+    "tune_trial_contact": "pipeline.trial",
+    "UnderactuatedConfig": "underactuated.fit",
+    "UnderactuatedResult": "underactuated.fit",
+    "fit_underactuated": "underactuated.fit",
+    "build_urdf": "model.urdf",
+    "write_urdf": "model.urdf",
 }
 
 

@@ -9,7 +9,7 @@ Winter's force plate is loaded, 28–69) unless a key says otherwise:
   weights and Pearson r;
 * ``<joint>_moment_rmse_Nm_per_kg``, ``<joint>_moment_r`` for ``ankle``, ``knee``,
   ``hip``: the right joint torques against Winter's moments on the distal segment (the
-  same sign, see [`humanbody.inverse`][humanbody.inverse]), RMSE per kilogram of body mass;
+  same sign, see [`inverse`][humanbody.dynamics.inverse]), RMSE per kilogram of body mass;
 * ``root_residual_rms_N`` (RMS of the magnitude of the root residual force),
   ``root_residual_rms_Nm`` (its moment); ``root_residual_stride_rms_N`` and
   ``root_residual_stride_rms_Nm`` over the whole stride;
@@ -34,11 +34,11 @@ from types import MappingProxyType
 import numpy as np
 
 from ._validate import finite_array, positive_float
+from .dynamics.inverse import InverseDynamicsResult
 from .exceptions import InputError
-from .gait import ROSE_GAMBLE_PHASES, GaitPhases, WinterGait, shift_half_stride
-from .inverse import InverseDynamicsResult
-from .model import GRAVITY_M_S2
-from .trajectory import Trajectory
+from .model.load import GRAVITY_M_S2
+from .trial.gait import ROSE_GAMBLE_PHASES, GaitPhases, WinterGait, shift_half_stride
+from .trial.trajectory import Trajectory
 
 __all__ = [
     "METRIC_KEYS",
@@ -113,7 +113,7 @@ class GaitReference:
         cycle_pct: Percent of the cycle of each sample [%], (n,).
         grf_in_world_N: ``"right"``/``"left"`` → ground reaction on the foot [N], (n, 2).
             The right foot is table A.5 with the cycle closed (100 % = 0 %, see
-            [`humanbody.inverse`][humanbody.inverse]), the left its half-stride shift.
+            [`inverse`][humanbody.dynamics.inverse]), the left its half-stride shift.
         joint_moment_Nm: ``"ankle"``, ``"knee"``, ``"hip"`` → Winter's moment on the
             distal segment of the right leg [N·m], (n,).
         stance: Samples of the right foot's stance (force plate loaded), (n,) bool.
@@ -443,7 +443,7 @@ def plot_trial_moments(
 
     Args:
         result: Inverse dynamics of the trial.
-        trial: The [`Trial`][humanbody.trial.Trial] (events, reference moments, mass).
+        trial: The [`Trial`][humanbody.trial.types.Trial] (events, reference moments, mass).
         path: The PNG file to write.
         reference: Joint name → moments [N·m] to draw instead of the trial's own.
         reference_label: Their label; default the trial's ``reference_name``.

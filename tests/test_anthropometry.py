@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from humanbody.anthropometry import (
+from humanbody.exceptions import InputError
+from humanbody.model.anthropometry import (
     REFERENCE_HEIGHT_M,
     FootGeometry,
     SegmentInertia,
@@ -14,7 +15,6 @@ from humanbody.anthropometry import (
     load_dumas_table,
     mirror_to_left,
 )
-from humanbody.exceptions import InputError
 
 SUBJECTS = [Subject("female", 56.7, 1.56), Subject("male", 80.0, 1.80), Subject("female", 70, 1.7)]
 
@@ -88,7 +88,7 @@ def test_lumped_body_carries_the_whole_mass(subject):
 
 def test_lumping_is_the_parallel_axis_theorem():
     """Two point-like bodies on the Y axis: the lumped inertia about Z is known in closed form."""
-    from humanbody.anthropometry import _lump
+    from humanbody.model.anthropometry import _lump
 
     tiny = np.eye(3) * 1e-9
     a = SegmentInertia("a", 2.0, np.zeros(3), tiny)

@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from humanbody.cli import main
-from humanbody.demo import DEMO_FILES
+from humanbody.cli.main import main
 from humanbody.exceptions import InputError
+from humanbody.pipeline.demo import DEMO_FILES
 
 TIMEOUT_S = 300  # generous: a loaded 2-core machine; a hang fails, a slow run does not
-CLI = [sys.executable, "-m", "humanbody.cli"]
+CLI = [sys.executable, "-m", "humanbody"]
 LISTING = "--- left in the folder:"
 
 
@@ -94,8 +94,8 @@ def _full_disk_mock(monkeypatch, after_bytes: int = 100):
 
 def _params_file(folder: Path) -> Path:
     """A ``tune --json`` file, so that ``inverse --params`` needs no tuning."""
-    from humanbody.cli_inverse import _params_of
-    from humanbody.contact import ContactParams
+    from humanbody.cli.inverse import _params_of
+    from humanbody.contact.law import ContactParams
 
     path = folder / "tune.json"
     contact = ContactParams(5.0e4, 5.0e4, 300.0, 300.0)

@@ -10,15 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from humanbody.anthropometry import FootGeometry, Subject
-from humanbody.contact import ContactParams
+from humanbody.contact.law import ContactParams
+from humanbody.dynamics.forward import PassiveJoint, StepTorque, simulate
 from humanbody.exceptions import DataError, HumanbodyError, InputError, ModelError
-from humanbody.forward import PassiveJoint, StepTorque, simulate
-from humanbody.frames import solve_wahba
-from humanbody.gait import load_winter
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
-from humanbody.urdf import build_urdf, write_urdf
+from humanbody.model.anthropometry import FootGeometry, Subject
+from humanbody.model.frames import solve_wahba
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.model.urdf import build_urdf, write_urdf
+from humanbody.trial.gait import load_winter
 
 DATA = Path(__file__).resolve().parents[1] / "humanbody" / "data" / "winter1990"
 GOOD_CONTACT = {"K_x_N_per_m": 5e4, "K_y_N_per_m": 5e4, "D_x_Ns_per_m": 1e3, "D_y_Ns_per_m": 1e3}
@@ -263,7 +263,7 @@ def test_bad_input(name, body, tmp_path):
 
 def _cli(*args, cwd):
     return subprocess.run(
-        [sys.executable, "-m", "humanbody.cli", *args],
+        [sys.executable, "-m", "humanbody", *args],
         cwd=cwd,
         capture_output=True,
         text=True,

@@ -1,5 +1,5 @@
-"""Tests of batched rollouts (humanbody.batch) against the single-rollout path, and of the
-benchmark command (humanbody.cli_bench)."""
+"""Tests of batched rollouts (humanbody.dynamics.batch) against the single-rollout path, and of the
+benchmark command (humanbody.cli.bench)."""
 
 from __future__ import annotations
 
@@ -11,20 +11,19 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody.batch import (
-    BatchContactState,
-    BatchResult,
-    compute_batch_dynamics,
-    simulate_batch,
-)
-from humanbody.contact import (
+from humanbody.contact.law import (
     ContactParams,
     ContactState,
     point_forces_to_joint_forces,
     step_contact_forces,
 )
-from humanbody.exceptions import InputError, SimulationError
-from humanbody.forward import (
+from humanbody.dynamics.batch import (
+    BatchContactState,
+    BatchResult,
+    compute_batch_dynamics,
+    simulate_batch,
+)
+from humanbody.dynamics.forward import (
     ConstantTorque,
     JointDrive,
     PassiveJoint,
@@ -34,8 +33,9 @@ from humanbody.forward import (
     planar_root_pitch,
     simulate,
 )
-from humanbody.model import BodyModel, load_model
-from humanbody.subjects import winter_subject
+from humanbody.exceptions import InputError, SimulationError
+from humanbody.model.load import BodyModel, load_model
+from humanbody.model.subjects import winter_subject
 
 DT_S = 2e-4
 
@@ -194,13 +194,13 @@ def test_threads_change_nothing(winter):
 
 
 def test_column_major_fallback_gives_the_same_rollouts(winter, monkeypatch):
-    import humanbody.batch
+    import humanbody.dynamics.batch
 
     q0, v0 = dropped_states(winter, 3, seed=10)
     contact = ContactParams(5e4, 5e4, 300.0, 300.0)
     direct = simulate_batch(winter, q0, v0, 0.02, DT_S, contact=contact)
     # Pretend abaInParallel did not take row-major blocks: transposed copies instead.
-    monkeypatch.setattr(humanbody.batch, "_aba_reads_row_blocks", lambda *args: False)
+    monkeypatch.setattr(humanbody.dynamics.batch, "_aba_reads_row_blocks", lambda *args: False)
     copied = simulate_batch(winter, q0, v0, 0.02, DT_S, contact=contact)
     np.testing.assert_array_equal(direct.q, copied.q)  # the same ABA on the same numbers
     np.testing.assert_array_equal(direct.a, copied.a)
@@ -347,7 +347,7 @@ def test_a_diverging_rollout_is_named(winter):
 
 
 def run_bench_json(capsys, argv) -> dict:
-    from humanbody.cli_bench import main
+    from humanbody.cli.bench import main
 
     assert main(argv) == 0
     return json.loads(capsys.readouterr().out)

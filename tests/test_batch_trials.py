@@ -1,4 +1,4 @@
-"""``humanbody batch`` / `humanbody.dataset.run_batch`: many trials on a Dask cluster.
+"""``humanbody batch`` / `humanbody.dataset.run.run_batch`: many trials on a Dask cluster.
 
 A manifest of the shipped trials (Winter's stride, subject01, subject01 with another body
 mass, and a copy of subject01 whose external loads name a body the model lacks) on a local
@@ -22,8 +22,8 @@ from pathlib import Path
 import pytest
 from opensim_peer import require_opensim
 
-from humanbody.cli import main as humanbody_main
-from humanbody.dataset import (
+from humanbody.cli.main import main as humanbody_main
+from humanbody.dataset.run import (
     SUMMARY_COLUMNS,
     find_setups,
     inverse_document,
@@ -52,7 +52,7 @@ TIMEOUT_S = 180.0
 
 
 def _round(document):
-    from humanbody.cli_inverse import _round as cli_round
+    from humanbody.cli.inverse import _round as cli_round
 
     return cli_round(document)
 
@@ -164,7 +164,7 @@ def test_manifest_paths_are_relative_to_it_and_a_folder_is_searched(tmp_path, ma
 def test_mass_override_rebuilds_the_subject_and_is_checked():
     trial = load_trial(manifest_specs([{"trial": "w", "setup": "winter", "body_mass_kg": 70}])[0])
     assert trial.subject.body_mass_kg == 70.0 and trial.body_mass_kg == 70.0
-    from humanbody.model import load_model
+    from humanbody.model.load import load_model
 
     assert load_model(trial.subject).body_mass_kg == pytest.approx(70.0, rel=1e-6)
     # Plausible range, then the BMI for Winter's stature: the Subject says no.
@@ -179,7 +179,7 @@ def test_mass_override_rebuilds_the_subject_and_is_checked():
 def test_summary_equals_the_single_trial_functions_and_a_rerun_does_no_work(
     manifest, tmp_path, capsys
 ):
-    from humanbody.trial_analysis import run_trial_inverse, tune_trial_contact
+    from humanbody.pipeline.trial import run_trial_inverse, tune_trial_contact
 
     out = tmp_path / "out"
     summary = run_batch(manifest, out, n_workers=2)
@@ -313,7 +313,7 @@ def test_interrupted_by_sigint_a_rerun_completes_the_rest(tmp_path):
         encoding="utf-8",
     )
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "humanbody.cli", "batch", str(manifest), "--out", str(out)]
+    command = [sys.executable, "-m", "humanbody", "batch", str(manifest), "--out", str(out)]
     log = tmp_path / "batch.log"
     with open(log, "wb") as sink:
         process = subprocess.Popen(

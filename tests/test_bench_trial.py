@@ -13,8 +13,8 @@ import math
 import pytest
 from opensim_peer import require_opensim
 
-from humanbody import cli_bench
-from humanbody.cli_bench import TRIAL_STAGES, format_report
+from humanbody.cli import bench as cli_bench
+from humanbody.cli.bench import TRIAL_STAGES, format_report
 
 TIMINGS = ("trial_id_from_files", "trial_core_id", "opensim_id_tool", *TRIAL_STAGES)
 RATIOS = ("trial_id_vs_opensim_id_tool", "trial_core_id_vs_opensim_id_tool")

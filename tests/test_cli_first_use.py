@@ -41,7 +41,7 @@ def _loaded_after(code: str) -> list[str]:
 
 def _help_of(argv: list[str]) -> str:
     return (
-        "from humanbody.cli import main\n"
+        "from humanbody.cli.main import main\n"
         "import contextlib, io\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         "    try:\n"
@@ -72,7 +72,7 @@ def test_command_help_loads_no_heavy_library(command):
 def test_entry_point_help_and_version():
     for argv, expected in ((["--help"], "examples:"), (["--version"], "humanbody ")):
         result = subprocess.run(
-            [sys.executable, "-m", "humanbody.cli", *argv],
+            [sys.executable, "-m", "humanbody", *argv],
             capture_output=True,
             text=True,
             timeout=TIMEOUT_S,
@@ -88,7 +88,7 @@ def test_lazy_names_are_the_public_api():
     assert set(humanbody.__all__) <= names
     for name in humanbody.__all__:
         assert getattr(humanbody, name) is not None, name
-    assert humanbody.load_model is __import__("humanbody.model").model.load_model
+    assert humanbody.load_model is __import__("humanbody.model.load").model.load.load_model
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         humanbody.not_a_name  # noqa: B018
     namespace: dict = {}
@@ -97,7 +97,7 @@ def test_lazy_names_are_the_public_api():
 
 
 def _parsers():
-    from humanbody.cli import _parser
+    from humanbody.cli.main import _parser
 
     for command in COMMANDS:
         parser = _parser(command)
@@ -123,8 +123,8 @@ def test_every_default_and_an_example_in_the_help():
 
 
 def test_help_repeats_the_fit_default():
-    from humanbody import cli_inverse
-    from humanbody.fit import DEFAULT_MOMENT_WEIGHT
+    from humanbody.cli import inverse as cli_inverse
+    from humanbody.dynamics.tuning import DEFAULT_MOMENT_WEIGHT
 
     assert cli_inverse._DEFAULT_MOMENT_WEIGHT == DEFAULT_MOMENT_WEIGHT
 
@@ -133,7 +133,7 @@ def _slow_command(ready: str) -> list[str]:
     """A ``humanbody urdf`` whose run waits (printing ``ready`` first), for signals."""
     code = (
         "import sys, time\n"
-        "from humanbody import cli\n"
+        "from humanbody.cli import main as cli\n"
         "def waiting(args):\n"
         f"    print({ready!r}, flush=True)\n"
         "    time.sleep(60)\n"
@@ -185,7 +185,7 @@ class _Terminal(io.StringIO):
 
 
 def test_progress_bar_only_on_a_terminal():
-    from humanbody.demo import _Progress
+    from humanbody.pipeline.demo import _Progress
 
     for stream, drawn in ((io.StringIO(), False), (_Terminal(), True)):
         progress = _Progress(stream, 1)
@@ -202,7 +202,7 @@ def test_progress_bar_only_on_a_terminal():
 
 def test_api_argument_names_stay_out_of_the_cli_messages(tmp_path, capsys):
     """A file that exists: the message names --force, not overwrite=True."""
-    from humanbody.cli import main
+    from humanbody.cli.main import main
 
     out = tmp_path / "a.urdf"
     out.write_text("mine")
@@ -219,7 +219,8 @@ def test_api_argument_names_stay_out_of_the_cli_messages(tmp_path, capsys):
 
 
 def test_simulate_offers_the_integrators_the_dynamics_have():
-    from humanbody import cli_simulate, forward
+    from humanbody.cli import simulate as cli_simulate
+    from humanbody.dynamics import forward
 
     assert cli_simulate.INTEGRATORS == forward.INTEGRATORS
 
@@ -233,7 +234,7 @@ def test_simulate_offers_the_integrators_the_dynamics_have():
     ],
 )
 def test_urdf_subject_errors_name_the_flags(tmp_path, capsys, args, words):
-    from humanbody.cli import main
+    from humanbody.cli.main import main
 
     assert main(["urdf", *args, "--out", str(tmp_path / "x.urdf")]) == 1
     err = capsys.readouterr().err
@@ -243,7 +244,7 @@ def test_urdf_subject_errors_name_the_flags(tmp_path, capsys, args, words):
 
 
 def test_urdf_implausible_override(tmp_path, capsys):
-    from humanbody.cli import main
+    from humanbody.cli.main import main
 
     out = tmp_path / "x.urdf"
     assert (

@@ -11,7 +11,7 @@ import pytest
 
 from humanbody.compare import METRIC_KEYS, GaitReference, compute_metrics, pearson_r, rmse
 from humanbody.exceptions import InputError
-from humanbody.model import GRAVITY_M_S2
+from humanbody.model.load import GRAVITY_M_S2
 
 
 def test_rmse_known_answers():

@@ -1,4 +1,4 @@
-"""Tests of the soft ground contact (humanbody.contact) against analytic answers."""
+"""Tests of the soft ground contact (humanbody.contact.law) against analytic answers."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody.contact import (
+from humanbody.contact.law import (
     ContactParams,
     ContactState,
     compute_contact_forces,

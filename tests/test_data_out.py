@@ -9,12 +9,12 @@ import csv
 import numpy as np
 import pytest
 
-from humanbody.cli import main
-from humanbody.inverse import JOINT_NAMES, inverse_dynamics
+from humanbody.cli.main import main
+from humanbody.dynamics.inverse import JOINT_NAMES, inverse_dynamics
 from humanbody.io.tables import INVERSE_CSV_COLUMNS, write_inverse_csv
 from humanbody.io.winter import load_winter_trial
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
 
 
 def _read(path):

@@ -6,9 +6,9 @@ from html import unescape
 
 import pytest
 
-from humanbody.cli import main
-from humanbody.demo import DEMO_FILES
-from humanbody.report import format_value
+from humanbody.cli.main import main
+from humanbody.pipeline.demo import DEMO_FILES
+from humanbody.report.html import format_value
 
 #: Measurements of the run itself (wall times): the only entries allowed to differ.
 TIMING_KEYS = {"wall_s", "fit_wall_s", "command_wall_s"}

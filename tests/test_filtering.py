@@ -1,4 +1,4 @@
-"""Tests of humanbody.filtering: the coordinates' low-pass filter of OpenSim's
+"""Tests of humanbody.trial.filtering: the coordinates' low-pass filter of OpenSim's
 InverseDynamicsTool.
 
 The key reference is OpenSim itself, run in the same session on the same data:
@@ -19,13 +19,13 @@ import scipy.signal
 from opensim_peer import require_opensim
 
 from humanbody.exceptions import InputError
-from humanbody.filtering import (
+from humanbody.io.storage import Storage, read_storage, write_storage
+from humanbody.trial.filtering import (
     MIN_SAMPLES,
     butterworth3_coefficients,
     lowpass_like_opensim,
     pad_and_lowpass_like_opensim,
 )
-from humanbody.io.storage import Storage, read_storage, write_storage
 
 DATA = Path(str(resources.files("humanbody").joinpath("data", "opensim_subject01_walk1")))
 IK = DATA / "subject01_walk1_ik.mot"

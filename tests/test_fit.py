@@ -1,4 +1,4 @@
-"""Tuning of the soft contact (humanbody.fit): the linear structure it relies on, the
+"""Tuning of the soft contact (humanbody.dynamics.tuning): the linear structure it relies on, the
 exact inner solver, a synthetic round trip, and what it reaches on Winter's stride."""
 
 from __future__ import annotations
@@ -10,17 +10,17 @@ import pytest
 from scipy.optimize import nnls
 
 from humanbody.compare import GaitReference, winter_reference
-from humanbody.contact import DEFAULT_REFERENCE_DEPTH_M, ContactParams
+from humanbody.contact.law import DEFAULT_REFERENCE_DEPTH_M, ContactParams
+from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
+from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
+from humanbody.dynamics.tuning import _nonnegative_costs, _Problem
+from humanbody.dynamics.tuning import fit_contact as _fit_contact
+from humanbody.dynamics.tuning import fit_tradeoff as _fit_tradeoff
 from humanbody.exceptions import InputError
-from humanbody.fit import _nonnegative_costs, _Problem
-from humanbody.fit import fit_contact as _fit_contact
-from humanbody.fit import fit_tradeoff as _fit_tradeoff
-from humanbody.gait import load_winter
-from humanbody.inverse import compute_stride_kinematics as _compute_stride_kinematics
-from humanbody.inverse import inverse_dynamics as _inverse_dynamics
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
-from humanbody.trajectory import winter_stride_trajectory
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.trial.gait import load_winter
+from humanbody.trial.trajectory import winter_stride_trajectory
 
 # Winter measured the right leg only: on his stride the left foot's contact is the right
 # foot's half a stride later (the library's default, left_foot="model", is for trials
@@ -292,7 +292,7 @@ def test_power_law_cli_options_and_params_file(tmp_path):
     import argparse
     import json
 
-    from humanbody.cli_inverse import (
+    from humanbody.cli.inverse import (
         _fit_options,
         _params_of,
         _read_params,

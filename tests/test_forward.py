@@ -1,4 +1,5 @@
-"""Tests of forward dynamics and simulation (humanbody.forward) against analytic answers."""
+"""Tests of forward dynamics and simulation (humanbody.dynamics.forward), against analytic
+answers."""
 
 from __future__ import annotations
 
@@ -9,14 +10,13 @@ import pinocchio as pin
 import pytest
 import scipy.optimize
 
-from humanbody.contact import (
+from humanbody.contact.law import (
     ContactParams,
     ContactState,
     point_forces_to_joint_forces,
     step_contact_forces,
 )
-from humanbody.exceptions import InputError, SimulationError
-from humanbody.forward import (
+from humanbody.dynamics.forward import (
     INTEGRATORS,
     ConstantTorque,
     JointDrive,
@@ -29,8 +29,9 @@ from humanbody.forward import (
     planar_root_pitch,
     simulate,
 )
-from humanbody.model import GRAVITY_M_S2, BodyModel, load_model
-from humanbody.subjects import winter_subject
+from humanbody.exceptions import InputError, SimulationError
+from humanbody.model.load import GRAVITY_M_S2, BodyModel, load_model
+from humanbody.model.subjects import winter_subject
 
 G = GRAVITY_M_S2
 
@@ -606,9 +607,9 @@ def test_stance_hip_pd_on_trunk_pitch_fits_the_drive_signature(winter):
 def test_power_law_contact_reaches_the_simulation():
     """A power-law vertical spring (n ≠ 1) is not silently run as the linear one: at a
     known depth the simulated contact force is K_y·δ₀·(δ/δ₀)^n, not K_y·δ."""
-    from humanbody.contact import ContactParams
-    from humanbody.model import load_model
-    from humanbody.subjects import winter_subject
+    from humanbody.contact.law import ContactParams
+    from humanbody.model.load import load_model
+    from humanbody.model.subjects import winter_subject
 
     body = load_model(winter_subject())
     q = body.neutral()

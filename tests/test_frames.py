@@ -1,4 +1,4 @@
-"""Tests of humanbody.frames: Wahba's problem, segment frames and their composition."""
+"""Tests of humanbody.model.frames: Wahba's problem, segment frames and their composition."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from humanbody.exceptions import InputError
-from humanbody.frames import (
+from humanbody.model.frames import (
     SegmentFrame,
     build_segment_frame,
     compose_scs_rotation,

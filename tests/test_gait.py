@@ -1,4 +1,5 @@
-"""Tests of humanbody.gait: Winter's (1990) Appendix A loader, events, phases, stride helpers.
+"""Tests of humanbody.trial.gait: Winter's (1990) Appendix A loader, events, phases, stride
+helpers.
 
 References are analytic (sines, linear functions, rounding bounds) or identities that the
 published tables must satisfy; the documented facts come from humanbody/data/README.md.
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 from humanbody.exceptions import DataError, InputError
-from humanbody.gait import (
+from humanbody.trial.gait import (
     PHASE_NAMES,
     ROSE_GAMBLE_PHASES,
     GaitEvents,

@@ -1,5 +1,5 @@
-"""Inverse dynamics of Winter's stride (humanbody.inverse) and the ``inverse``/``tune``
-command line (humanbody.cli_inverse): identities, Winter's own moments, bad input."""
+"""Inverse dynamics of Winter's stride (humanbody.dynamics.inverse) and the ``inverse``/``tune``
+command line (humanbody.cli.inverse): identities, Winter's own moments, bad input."""
 
 from __future__ import annotations
 
@@ -11,18 +11,18 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody.cli_inverse import CSV_COLUMNS, main
+from humanbody.cli.inverse import CSV_COLUMNS, main
 from humanbody.compare import MOMENT_KEYS, compute_metrics, winter_reference
-from humanbody.contact import ContactParams, point_forces_to_joint_forces
+from humanbody.contact.law import ContactParams, point_forces_to_joint_forces
+from humanbody.dynamics.inverse import JOINT_NAMES
+from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
+from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.exceptions import InputError
-from humanbody.gait import load_winter, shift_half_stride
-from humanbody.inverse import JOINT_NAMES
-from humanbody.inverse import compute_stride_kinematics as _compute_stride_kinematics
-from humanbody.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.io.winter import load_winter_trial
-from humanbody.model import GRAVITY_M_S2, load_model
-from humanbody.subjects import winter_subject
-from humanbody.trajectory import resample_trajectory, winter_stride_trajectory
+from humanbody.model.load import GRAVITY_M_S2, load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.trial.gait import load_winter, shift_half_stride
+from humanbody.trial.trajectory import resample_trajectory, winter_stride_trajectory
 
 # Winter measured the right leg only: on his stride the left foot's contact is the right
 # foot's half a stride later (the library's default, left_foot="model", is for trials

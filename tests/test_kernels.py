@@ -8,10 +8,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody import _kernels
-from humanbody.cli_bench import _scenario
-from humanbody.contact import ContactParams, ContactState, step_contact_forces
-from humanbody.forward import _FootArrays, simulate
+from humanbody.cli.bench import _scenario
+from humanbody.contact.law import ContactParams, ContactState, step_contact_forces
+from humanbody.dynamics import _kernels
+from humanbody.dynamics.forward import _FootArrays, simulate
 
 
 def random_feet(rng, n_feet):

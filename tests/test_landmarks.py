@@ -7,13 +7,13 @@ import pinocchio as pin
 import pytest
 
 from humanbody.exceptions import InputError
-from humanbody.landmarks import (
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.trial.landmarks import (
     compute_foot_geometry,
     compute_segment_lengths,
     trajectory_from_landmarks,
 )
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
 
 JOINTS = [f"{s}_{j}" for s in ("right", "left") for j in ("hip", "knee", "ankle")]
 

@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from humanbody.cli import main
+from humanbody.cli.main import main
+from humanbody.dynamics.forward import MAX_STEPS, simulate
 from humanbody.exceptions import InputError
-from humanbody.forward import MAX_STEPS, simulate
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
 
 
 @pytest.fixture(scope="module")

@@ -8,10 +8,10 @@ import pinocchio as pin
 import pytest
 import yourdfpy
 
-from humanbody.anthropometry import Subject, compute_body_segments
 from humanbody.exceptions import InputError, ModelError
-from humanbody.model import load_model
-from humanbody.urdf import build_urdf, contact_frame_names, write_urdf
+from humanbody.model.anthropometry import Subject, compute_body_segments
+from humanbody.model.load import load_model
+from humanbody.model.urdf import build_urdf, contact_frame_names, write_urdf
 
 SUBJECT = Subject("female", 56.7, 1.56, name="test")
 #: 20 seeded random states per identity, as Pinocchio's own unit tests loop over many.
@@ -248,8 +248,8 @@ def test_missing_mass_attribute_is_refused(tmp_path):
 def test_shipped_inertials_are_far_from_the_limits():
     """Every segment of the shipped subjects is well inside the checks: the smallest
     triangle margin (A + B − C)/C is 11 % (the shank), far above the 1e-7 tolerance."""
-    from humanbody.model import INERTIA_RTOL
-    from humanbody.subjects import winter_subject
+    from humanbody.model.load import INERTIA_RTOL
+    from humanbody.model.subjects import winter_subject
 
     for subject in (SUBJECT, winter_subject(), Subject("male", 80.0, 1.8)):
         for upper_body in (True, False):

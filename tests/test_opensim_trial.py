@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 from opensim_peer import require_opensim
 
-from humanbody.cli import main
+from humanbody.cli.main import main
 from humanbody.exceptions import DataError, HumanbodyError, InputError
 from humanbody.io.opensim_trial import load_opensim_trial, moments_from_storage
 from humanbody.io.storage import read_storage
-from humanbody.trial_analysis import (
+from humanbody.pipeline.trial import (
     compute_trial_moment_metrics,
     run_trial_inverse,
     write_moments_sto,

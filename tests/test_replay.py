@@ -1,4 +1,4 @@
-"""Tests of the meshcat replay (humanbody.replay, humanbody.cli_replay).
+"""Tests of the meshcat replay (humanbody.replay.scene, humanbody.cli.replay).
 
 The pictures are checked in a real browser (headless Chromium, see ``tests/browser.py``)
 against where the camera *should* show the body: a pinhole camera on the subject's right
@@ -30,11 +30,12 @@ import pytest
 import umsgpack
 from browser import colour_mask, hsv, hue_mask, project
 
-from humanbody.anthropometry import Subject, compute_body_segments, equivalent_ellipsoid
-from humanbody.cli_replay import main as cli_main
+from humanbody.cli.replay import main as cli_main
 from humanbody.exceptions import InputError, ReplayError
-from humanbody.model import load_model
-from humanbody.replay import (
+from humanbody.model.anthropometry import Subject, compute_body_segments, equivalent_ellipsoid
+from humanbody.model.load import load_model
+from humanbody.model.urdf import SEGMENT_COLOURS
+from humanbody.replay.scene import (
     FORCE_SCALE_M_PER_N,
     ReplayTrajectory,
     build_scene,
@@ -45,7 +46,6 @@ from humanbody.replay import (
     start_meshcat_server,
     write_replay_html,
 )
-from humanbody.urdf import SEGMENT_COLOURS
 
 SIZE = (800, 600)
 STRIDE_S = 1.1
@@ -54,7 +54,7 @@ SPEED_M_S = 1.4
 T_FLEXED_S = 0.25 * STRIDE_S
 T_EXTENDED_S = 0.75 * STRIDE_S
 RIGHT_GRF_N = 600.0
-CLI = [sys.executable, "-c", "import sys; from humanbody.cli_replay import main; sys.exit(main())"]
+CLI = [sys.executable, "-c", "import sys; from humanbody.cli.replay import main; sys.exit(main())"]
 
 
 # --------------------------------------------------------------------------- fixtures
@@ -108,7 +108,7 @@ def scene(body_model):
     """The scene description, built into a throwaway in-process visualizer."""
     import meshcat
 
-    from humanbody.replay import _InProcessWindow
+    from humanbody.replay.scene import _InProcessWindow
 
     return build_scene(meshcat.Visualizer(window=_InProcessWindow()), body_model, forces=True)
 
@@ -579,7 +579,7 @@ def test_server_is_stopped_after_an_error(monkeypatch, body_model, walk):
             raise RuntimeError("boom")
     assert wait_until(lambda: not alive(pid), 5.0)
 
-    import humanbody.replay as replay
+    import humanbody.replay.scene as replay
 
     def failing_scene(*args, **kwargs):
         assert meshcat_servers_of(os.getpid()), "the server should be up by now"
@@ -619,7 +619,7 @@ def within(function, timeout_s: float = CHILD_TIMEOUT_S, what: str = "a child pr
 
 def test_server_exits_when_its_parent_is_killed(tmp_path):
     script = (
-        "import sys, time; from humanbody.replay import start_meshcat_server;"
+        "import sys, time; from humanbody.replay.scene import start_meshcat_server;"
         " s = start_meshcat_server(); print(s.pid, s.web_port, flush=True); time.sleep(60)"
     )
     parent = subprocess.Popen(
@@ -748,12 +748,12 @@ def test_cli_serve_stops_cleanly_on_signal(signum):
 
 
 def test_replay_from_inverse_carries_winters_reactions():
-    from humanbody.gait import load_winter
-    from humanbody.inverse import inverse_dynamics
+    from humanbody.dynamics.inverse import inverse_dynamics
     from humanbody.io.winter import load_winter_trial
-    from humanbody.replay import replay_from_inverse
-    from humanbody.subjects import winter_subject
-    from humanbody.trajectory import winter_stride_trajectory
+    from humanbody.model.subjects import winter_subject
+    from humanbody.replay.scene import replay_from_inverse
+    from humanbody.trial.gait import load_winter
+    from humanbody.trial.trajectory import winter_stride_trajectory
 
     body = load_model(winter_subject())
     gait = load_winter()
@@ -773,7 +773,7 @@ def test_replay_from_inverse_carries_winters_reactions():
 def test_replay_from_simulation_sums_the_points():
     from types import SimpleNamespace
 
-    from humanbody.replay import replay_from_simulation
+    from humanbody.replay.scene import replay_from_simulation
 
     body = load_model(Subject("female", 56.7, 1.56))
     q = np.tile(body.neutral(), (2, 1))

@@ -1,4 +1,4 @@
-"""Tests of the replay's human look (humanbody.replay_skin, ``--look human``).
+"""Tests of the replay's human look (humanbody.replay.skin, ``--look human``).
 
 Without a browser: the constants taken from example-robot-data's ``human.urdf`` are those of
 the installed file, and each fitted mesh lands where the model's joints and sole points
@@ -33,14 +33,14 @@ from test_replay import (
     window_fraction,
 )
 
-import humanbody.replay_skin as skin
-from humanbody.anthropometry import Subject
-from humanbody.cli_replay import _LOOKS
+import humanbody.replay.skin as skin
+from humanbody.cli.replay import _LOOKS
 from humanbody.exceptions import InputError, MissingDependencyError
-from humanbody.model import load_model
-from humanbody.replay import LOOKS, ReplayTrajectory, build_scene, write_replay_html
-from humanbody.subjects import dumas_mean_subject, winter_subject
-from humanbody.urdf import SEGMENT_COLOURS
+from humanbody.model.anthropometry import Subject
+from humanbody.model.load import load_model
+from humanbody.model.subjects import dumas_mean_subject, winter_subject
+from humanbody.model.urdf import SEGMENT_COLOURS
+from humanbody.replay.scene import LOOKS, ReplayTrajectory, build_scene, write_replay_html
 
 STATURE_M = 1.56
 HTML_LIMIT_BYTES = 10e6
@@ -65,7 +65,7 @@ def walk(body_model) -> ReplayTrajectory:
 def scene(body_model):
     import meshcat
 
-    from humanbody.replay import _InProcessWindow
+    from humanbody.replay.scene import _InProcessWindow
 
     return build_scene(
         meshcat.Visualizer(window=_InProcessWindow()),

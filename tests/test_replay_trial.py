@@ -21,9 +21,10 @@ from browser import colour_mask, hue_mask, project
 from opensim_peer import require_opensim
 
 import humanbody
-from humanbody.cli_replay import main as cli_main
+from humanbody.cli.replay import main as cli_main
 from humanbody.exceptions import InputError
-from humanbody.replay import (
+from humanbody.model.urdf import SEGMENT_COLOURS
+from humanbody.replay.scene import (
     FORCE_COLOUR,
     FORCE_SCALE_M_PER_N,
     ReplayTrajectory,
@@ -32,7 +33,6 @@ from humanbody.replay import (
     replay_from_inverse,
     write_replay_html,
 )
-from humanbody.urdf import SEGMENT_COLOURS
 
 DATA = Path(humanbody.__file__).resolve().parent / "data" / "opensim_subject01_walk1"
 SETUP = DATA / "subject01_Setup_InverseDynamics.xml"
@@ -51,9 +51,9 @@ def trial():
 @pytest.fixture(scope="module")
 def replay(trial):
     """(body, measured inverse dynamics, replay trajectory) as the CLI builds them."""
-    from humanbody.cli_replay import replay_trial
-    from humanbody.inverse import inverse_dynamics
-    from humanbody.model import load_model
+    from humanbody.cli.replay import replay_trial
+    from humanbody.dynamics.inverse import inverse_dynamics
+    from humanbody.model.load import load_model
 
     body, motion = replay_trial(SETUP)
     result = inverse_dynamics(
@@ -70,7 +70,7 @@ def replay(trial):
 def scene(replay):
     import meshcat
 
-    from humanbody.replay import _InProcessWindow
+    from humanbody.replay.scene import _InProcessWindow
 
     body = replay[0]
     return build_scene(meshcat.Visualizer(window=_InProcessWindow()), body, forces=True)
@@ -151,7 +151,7 @@ def test_replay_from_inverse_rejects_another_motion(replay, trial):
 
 
 def test_bsip_choices_agree_with_the_loader():
-    from humanbody.cli_replay import _BSIP_CHOICES
+    from humanbody.cli.replay import _BSIP_CHOICES
     from humanbody.io.opensim_trial import BSIP_CHOICES
 
     assert _BSIP_CHOICES == BSIP_CHOICES

@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from humanbody import cli
+from humanbody.cli import main as cli
 from humanbody.exceptions import DataError, InputError
-from humanbody.underactuated import ROLES, UnderactuatedConfig, trial_single_support
+from humanbody.underactuated.fit import ROLES, UnderactuatedConfig, trial_single_support
 
 pytest.importorskip("opensim")
 
@@ -73,27 +73,27 @@ def trial_run(tmp_path_factory):
     import contextlib
     import io
 
-    import humanbody.gait
     import humanbody.io.winter
-    import humanbody.trajectory
+    import humanbody.trial.gait
+    import humanbody.trial.trajectory
 
     def refuse(*args, **kwargs):
         raise AssertionError("the trial path loaded Winter's data")
 
     plots = tmp_path_factory.mktemp("plots")
-    saved = (humanbody.gait.load_winter, humanbody.io.winter.load_winter_trial)
+    saved = (humanbody.trial.gait.load_winter, humanbody.io.winter.load_winter_trial)
     out, err = io.StringIO(), io.StringIO()
     try:
-        humanbody.gait.load_winter = refuse
-        humanbody.trajectory.load_winter = refuse
+        humanbody.trial.gait.load_winter = refuse
+        humanbody.trial.trajectory.load_winter = refuse
         humanbody.io.winter.load_winter_trial = refuse
         argv = ["simulate", "--opensim-setup", str(SETUP), "--json", "--plots", str(plots)]
         argv += ["--starts", "1", "--max-iterations", "4"]
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             code = cli.main(argv)
     finally:
-        humanbody.gait.load_winter, humanbody.io.winter.load_winter_trial = saved
-        humanbody.trajectory.load_winter = saved[0]
+        humanbody.trial.gait.load_winter, humanbody.io.winter.load_winter_trial = saved
+        humanbody.trial.trajectory.load_winter = saved[0]
     assert code == 0, err.getvalue()
     return json.loads(out.getvalue()), plots
 

@@ -5,10 +5,10 @@ import pinocchio as pin
 import pytest
 
 from humanbody.exceptions import InputError
-from humanbody.gait import load_winter, shift_half_stride
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
-from humanbody.trajectory import resample_trajectory, winter_stride_trajectory
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.trial.gait import load_winter, shift_half_stride
+from humanbody.trial.trajectory import resample_trajectory, winter_stride_trajectory
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 from opensim_peer import require_opensim
 
-from humanbody.cli import main
+from humanbody.cli.main import main
 from humanbody.exceptions import InputError
 from humanbody.io.storage import read_storage
 
@@ -25,7 +25,7 @@ SETUP = (
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     require_opensim()
-    from humanbody.trial_demo import run_trial_demo
+    from humanbody.pipeline.trial_demo import run_trial_demo
 
     out = tmp_path_factory.mktemp("demo") / "trial"
     documents = run_trial_demo(SETUP, out)
@@ -34,7 +34,7 @@ def report(tmp_path_factory):
 
 @pytest.mark.slow
 def test_every_file_is_written(report):
-    from humanbody.trial_demo import TRIAL_DEMO_FILES
+    from humanbody.pipeline.trial_demo import TRIAL_DEMO_FILES
 
     out, _ = report
     for name in TRIAL_DEMO_FILES:
@@ -73,8 +73,8 @@ def test_report_carries_the_runs_numbers(report):
 def test_interrupted_report_leaves_nothing(tmp_path, monkeypatch):
     """Ctrl-C in the middle (while the replay is written): no report folder, no staging."""
     require_opensim()
-    import humanbody.replay as replay
-    from humanbody.trial_demo import run_trial_demo
+    import humanbody.replay.scene as replay
+    from humanbody.pipeline.trial_demo import run_trial_demo
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
@@ -86,7 +86,7 @@ def test_interrupted_report_leaves_nothing(tmp_path, monkeypatch):
 
 
 def test_a_non_empty_folder_is_refused(tmp_path):
-    from humanbody.trial_demo import run_trial_demo
+    from humanbody.pipeline.trial_demo import run_trial_demo
 
     (tmp_path / "trial").mkdir()
     (tmp_path / "trial" / "mine.txt").write_text("keep")

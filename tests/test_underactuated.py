@@ -1,4 +1,4 @@
-"""Tests of the underactuated model of single support (humanbody.underactuated) and of
+"""Tests of the underactuated model of single support (humanbody.underactuated.fit) and of
 ``humanbody simulate``."""
 
 from __future__ import annotations
@@ -10,16 +10,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody import cli_simulate
-from humanbody.contact import ContactParams
+from humanbody.cli import simulate as cli_simulate
+from humanbody.contact.law import ContactParams
+from humanbody.dynamics.forward import PassiveJoint
 from humanbody.exceptions import FitError, InputError
-from humanbody.forward import PassiveJoint
-from humanbody.gait import ROSE_GAMBLE_PHASES, load_winter
 from humanbody.io.winter import load_winter_trial
-from humanbody.model import load_model
-from humanbody.subjects import winter_subject
-from humanbody.trajectory import winter_stride_trajectory
-from humanbody.underactuated import (
+from humanbody.model.load import load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.trial.gait import ROSE_GAMBLE_PHASES, load_winter
+from humanbody.trial.trajectory import winter_stride_trajectory
+from humanbody.underactuated.fit import (
     ROLES,
     STRIDE_ROLES,
     PassiveElastic,
@@ -424,7 +424,7 @@ def test_simulate_errors_are_one_line(argv, code, message, capsys):
 
 
 def _problem(body, stride, trial, integrator="semi-implicit-euler"):
-    from humanbody import underactuated
+    from humanbody.underactuated import fit as underactuated
 
     config, contact, dt_s, integrator = underactuated._defaults(
         body, stride, None, None, trial, None, 5e-4, integrator
@@ -435,7 +435,7 @@ def _problem(body, stride, trial, integrator="semi-implicit-euler"):
 
 
 def test_batched_jacobian_equals_the_process_pool_one(body, stride, trial):
-    from humanbody import underactuated
+    from humanbody.underactuated import fit as underactuated
 
     problem = _problem(body, stride, trial)
     assert problem.batch_supported()
@@ -459,7 +459,7 @@ def test_batched_jacobian_equals_the_process_pool_one(body, stride, trial):
 
 
 def test_rk4_fit_falls_back_on_the_process_pool(body, stride, trial):
-    from humanbody import underactuated
+    from humanbody.underactuated import fit as underactuated
 
     problem = _problem(body, stride, trial, "rk4")
     assert not problem.batch_supported()

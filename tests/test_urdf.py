@@ -4,12 +4,12 @@ from pathlib import Path
 
 import pytest
 
-from humanbody.anthropometry import Subject
-from humanbody.cli import main
+from humanbody.cli.main import main
 from humanbody.exceptions import InputError
-from humanbody.model import load_model
-from humanbody.subjects import shipped_subjects
-from humanbody.urdf import build_urdf, unit_sphere_obj, write_urdf
+from humanbody.model.anthropometry import Subject
+from humanbody.model.load import load_model
+from humanbody.model.subjects import shipped_subjects
+from humanbody.model.urdf import build_urdf, unit_sphere_obj, write_urdf
 
 URDF_DIR = Path(__file__).resolve().parents[1] / "urdf"
 
@@ -23,7 +23,7 @@ def _numbers_and_structure(text: str):
     """(structure, numbers) of a URDF: every tag and attribute in order, numbers apart."""
     from lxml import etree
 
-    from humanbody.urdf import _NUMERIC_ATTRIBUTES
+    from humanbody.model.urdf import _NUMERIC_ATTRIBUTES
 
     structure, numbers = [], []
     for element in etree.fromstring(text.encode("utf-8")).iter():
@@ -41,7 +41,7 @@ def _numbers_and_structure(text: str):
 def test_checked_in_urdfs_are_up_to_date(stem, subject):
     import numpy as np
 
-    fix = "python -c 'import humanbody.subjects as s; s.write_shipped_urdfs(\"urdf\")'"
+    fix = "python -c 'import humanbody.model.subjects as s; s.write_shipped_urdfs(\"urdf\")'"
     path = URDF_DIR / f"{stem}.urdf"
     stored, built = path.read_text(encoding="utf-8"), build_urdf(subject)
     stored_structure, stored_numbers = _numbers_and_structure(stored)
@@ -126,7 +126,7 @@ def test_wahba_rotation_from_landmarks_reaches_the_model(tmp_path):
     import numpy as np
     from scipy.spatial.transform import Rotation
 
-    from humanbody.frames import compose_scs_rotation, relative_rotation_from_landmarks
+    from humanbody.model.frames import compose_scs_rotation, relative_rotation_from_landmarks
 
     rng = np.random.default_rng(11)
     known = Rotation.from_euler("zxy", [0.12, -0.05, 0.08]).as_matrix()

@@ -1,4 +1,4 @@
-"""An OpenSim inverse-dynamics setup as a [`Trial`][humanbody.trial.Trial].
+"""An OpenSim inverse-dynamics setup as a [`Trial`][humanbody.trial.types.Trial].
 
 From the setup file
 ([`read_inverse_dynamics_setup`][humanbody.io.opensim_setup.read_inverse_dynamics_setup]) the
@@ -6,7 +6,7 @@ loader reads what OpenSim's ``InverseDynamicsTool`` reads, and prepares it the s
 
 1. the coordinates (.mot/.sto), degrees turned into radians for the rotational coordinates
    when the header says ``inDegrees=yes``, low-passed as OpenSim does when the setup asks
-   ([`humanbody.filtering.lowpass_like_opensim`][humanbody.filtering.lowpass_like_opensim]), then
+   ([`lowpass_like_opensim`][humanbody.trial.filtering.lowpass_like_opensim]), then
    kept inside the setup's time
    range;
 2. the ``.osim`` model posed at every frame with the ``opensim`` package
@@ -14,10 +14,10 @@ loader reads what OpenSim's ``InverseDynamicsTool`` reads, and prepares it the s
    joint
    centres, heel, toe tip and metatarsophalangeal joint of both legs, and the pelvis's
    orientation; from them the planar model's motion, lengths and sole
-   ([`humanbody.landmarks`][humanbody.landmarks]);
+   ([`landmarks`][humanbody.trial.landmarks]);
 3. the ExternalLoads' force, centre of pressure and free moment on each foot, in ground,
    sampled at the coordinates' times (linear interpolation of the plates' own rate), each
-   reaction relative to the measured foot ([`FootPose`][humanbody.trial.FootPose]); each
+   reaction relative to the measured foot ([`FootPose`][humanbody.trial.types.FootPose]); each
    foot's events from its own vertical force at the plates' rate (threshold 20 N);
 4. on a treadmill (the feet move backwards while flat on the belts), everything is
    expressed in the frame moving with the belts: a Galilean change of frame, which leaves
@@ -41,22 +41,22 @@ from pathlib import Path
 import numpy as np
 
 from .._validate import one_of
-from ..anthropometry import (
+from ..exceptions import DataError, InputError
+from ..model.anthropometry import (
     REFERENCE_HEIGHT_M,
     SegmentInertia,
     Subject,
     load_dumas_table,
 )
-from ..exceptions import DataError, InputError
-from ..filtering import lowpass_like_opensim
-from ..landmarks import (
+from ..model.load import load_model
+from ..trial.filtering import lowpass_like_opensim
+from ..trial.landmarks import (
     compute_foot_geometry,
     compute_segment_lengths,
     compute_segment_pitches,
     trajectory_from_landmarks,
 )
-from ..model import load_model
-from ..trial import (
+from ..trial.types import (
     DEFAULT_EVENT_THRESHOLD_N,
     DEFAULT_MIN_PHASE_S,
     SIDES,

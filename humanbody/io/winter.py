@@ -1,14 +1,14 @@
-"""Winter's (1990) Appendix A stride as a [`Trial`][humanbody.trial.Trial].
+"""Winter's (1990) Appendix A stride as a [`Trial`][humanbody.trial.types.Trial].
 
 Everything specific to that recording lives here and nowhere else: only the right leg was
 measured, so the left leg's motion and reaction are the right's shifted by half a stride
-(bilateral symmetry, [`humanbody.gait.shift_half_stride`][humanbody.gait.shift_half_stride]); the
+(bilateral symmetry, [`shift_half_stride`][humanbody.trial.gait.shift_half_stride]); the
 stride runs over
 Winter's frames 28 → 97 (right heel contact to the next); the events are his table's
 (right heel contacts at 0 and 100 %, toe-off at 60.87 %) and their half-stride shifts for
 the left foot (heel contact at 50 %, toe-off at 10.87 %).
 
-The reactions are the ones [`humanbody.inverse`][humanbody.inverse] has always applied to this
+The reactions are the ones [`inverse`][humanbody.dynamics.inverse] has always applied to this
 stride: the
 right foot's table A.5 force at his centre of pressure on the floor (y = 0), the period
 closed on the first sample (100 % is the next heel contact, whose force the table does not
@@ -20,20 +20,20 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..anthropometry import Subject
 from ..compare import WINTER_MOMENT_KEYS
 from ..exceptions import InputError
-from ..gait import WinterGait, load_winter, shift_half_stride
-from ..model import BodyModel, load_model
-from ..subjects import winter_subject
-from ..trajectory import winter_stride_trajectory
-from ..trial import FootEvents, FootReaction, Trial
+from ..model.anthropometry import Subject
+from ..model.load import BodyModel, load_model
+from ..model.subjects import winter_subject
+from ..trial.gait import WinterGait, load_winter, shift_half_stride
+from ..trial.trajectory import winter_stride_trajectory
+from ..trial.types import FootEvents, FootReaction, Trial
 
 __all__ = ["load_winter_trial"]
 
 
 def _ankles(body: BodyModel, trajectory) -> dict[str, np.ndarray]:
-    from ..inverse import compute_stride_kinematics
+    from ..dynamics.inverse import compute_stride_kinematics
 
     kin = compute_stride_kinematics(body, trajectory, left_foot="model", periodic=False)
     return {side: np.asarray(kin.applied_motion[side].origin_m) for side in ("right", "left")}
@@ -82,7 +82,7 @@ def load_winter_trial(
         body: The planar model to build the motion for; default ``load_model(subject)``.
         gait: Winter's tables; default the packaged copy.
         subject: The subject ``body`` was built from; default
-            [`humanbody.subjects.winter_subject`][humanbody.subjects.winter_subject].
+            [`winter_subject`][humanbody.model.subjects.winter_subject].
 
     Returns:
         The trial: 70 samples at 69.9 Hz, both feet's reactions, events, and Winter's
