@@ -8,7 +8,8 @@ is text, not a number, even if ``float()`` would read it)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from types import MappingProxyType
 
 import numpy as np
 
@@ -102,3 +103,20 @@ def finite_array(field: str, value: object, shape: tuple[int | None, ...] | None
     if not np.all(np.isfinite(array)):
         raise InputError(f"{field} must contain only finite numbers (no NaN or inf)")
     return array
+
+
+def readonly_array(array: object, dtype: type | None = float) -> np.ndarray:
+    """A read-only copy of ``array`` (as ``dtype``; ``None`` keeps the input's), for the
+    fields of frozen value objects: a caller's later writes to its own array cannot reach
+    the object, and the object's array cannot be written through."""
+    out = np.array(array, dtype=dtype, copy=True)
+    out.setflags(write=False)
+    return out
+
+
+def readonly_map(
+    items: Mapping[str, object], dtype: type | None = float
+) -> Mapping[str, np.ndarray]:
+    """``items`` as a read-only mapping of [`readonly_array`][humanbody._validate.readonly_array]
+    copies."""
+    return MappingProxyType({name: readonly_array(value, dtype) for name, value in items.items()})

@@ -61,7 +61,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .._validate import finite_array, one_of
+from .._validate import finite_array, one_of, readonly_array, readonly_map
 from ..contact.law import (
     ContactForces,
     ContactParams,
@@ -99,16 +99,6 @@ _CYCLE_TOL_PCT = 1e-6
 _ROOT_JOINT_ID = 1
 
 
-def _readonly(array: np.ndarray) -> np.ndarray:
-    array = np.array(array, dtype=float)
-    array.flags.writeable = False
-    return array
-
-
-def _readonly_map(items: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
-    return MappingProxyType({k: _readonly(v) for k, v in items.items()})
-
-
 @dataclass(frozen=True, eq=False)
 class FootMotion:
     """Planar motion of a foot SCS in the world, one row per sample.
@@ -128,19 +118,21 @@ class FootMotion:
     def __post_init__(self) -> None:
         origin = finite_array("origin_m", self.origin_m, (None, 2))
         n = origin.shape[0]
-        object.__setattr__(self, "origin_m", _readonly(origin))
+        object.__setattr__(self, "origin_m", readonly_array(origin))
         object.__setattr__(
-            self, "pitch_rad", _readonly(finite_array("pitch_rad", self.pitch_rad, (n,)))
+            self, "pitch_rad", readonly_array(finite_array("pitch_rad", self.pitch_rad, (n,)))
         )
         object.__setattr__(
             self,
             "origin_velocity_m_s",
-            _readonly(finite_array("origin_velocity_m_s", self.origin_velocity_m_s, (n, 2))),
+            readonly_array(finite_array("origin_velocity_m_s", self.origin_velocity_m_s, (n, 2))),
         )
         object.__setattr__(
             self,
             "angular_velocity_rad_s",
-            _readonly(finite_array("angular_velocity_rad_s", self.angular_velocity_rad_s, (n,))),
+            readonly_array(
+                finite_array("angular_velocity_rad_s", self.angular_velocity_rad_s, (n,))
+            ),
         )
 
     @classmethod
@@ -161,7 +153,7 @@ class FootMotion:
             ("origin_velocity_m_s", origin_velocity_m_s),
             ("angular_velocity_rad_s", angular_velocity_rad_s),
         ):
-            object.__setattr__(motion, name, _readonly(value))
+            object.__setattr__(motion, name, readonly_array(value))
         return motion
 
     @property
@@ -518,16 +510,16 @@ def compute_stride_kinematics(
     if not (np.abs(local - local_left) <= 1e-12 + 1e-5 * np.abs(local_left)).all():
         raise InputError("the left and right sole points differ in the sagittal plane")
     return StrideKinematics(
-        time_s=_readonly(trajectory.time_s),
-        cycle_pct=_readonly(cycle),
+        time_s=readonly_array(trajectory.time_s),
+        cycle_pct=readonly_array(cycle),
         contact_motion=MappingProxyType(contact),
         applied_motion=MappingProxyType(applied),
         n_warmup=trajectory.n_samples - 1 if periodic else 0,
-        joint_origin_m=_readonly_map(joint_origin),
-        root_origin_m=_readonly(root_origin),
-        root_pitch_rad=_readonly(unwrapped[:, 2]),
-        tau_free=_readonly(tau_free),
-        sole_points_m=_readonly(local),
+        joint_origin_m=readonly_map(joint_origin),
+        root_origin_m=readonly_array(root_origin),
+        root_pitch_rad=readonly_array(unwrapped[:, 2]),
+        tau_free=readonly_array(tau_free),
+        sole_points_m=readonly_array(local),
         left_foot=left_foot,
         periodic=periodic,
     )
@@ -777,19 +769,19 @@ def inverse_dynamics(
     return InverseDynamicsResult(
         time_s=kin.time_s,
         cycle_pct=kin.cycle_pct,
-        tau=_readonly(tau),
-        joint_torque_Nm=_readonly_map(torque),
-        joint_power_W=_readonly_map(power),
-        root_residual_force_in_world_N=_readonly(root_force),
-        root_residual_moment_Nm=_readonly(root_moment),
-        grf_in_world_N=_readonly_map(grf),
-        cop_x_m=_readonly_map(cop),
+        tau=readonly_array(tau),
+        joint_torque_Nm=readonly_map(torque),
+        joint_power_W=readonly_map(power),
+        root_residual_force_in_world_N=readonly_array(root_force),
+        root_residual_moment_Nm=readonly_array(root_moment),
+        grf_in_world_N=readonly_map(grf),
+        cop_x_m=readonly_map(cop),
         source=source,
         contact=contact,
-        sole_offsets_m=_readonly(offsets),
+        sole_offsets_m=readonly_array(offsets),
         contact_forces=contact_forces,
         left_foot=left_foot,
-        joint_angle_rad=_readonly_map(
+        joint_angle_rad=readonly_map(
             {name: trajectory.q[:, body.q_index(name)] for name in JOINT_NAMES}
         ),
     )

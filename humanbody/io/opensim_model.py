@@ -48,7 +48,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import finite_array, positive_float
+from .._validate import finite_array, positive_float, readonly_array
 from ..exceptions import InputError, MissingDependencyError, ModelError
 
 __all__ = [
@@ -147,12 +147,6 @@ def _quiet_opensim(opensim: Any) -> Iterator[None]:
 def _first_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split())
     return text[:300]
-
-
-def _readonly(array: np.ndarray) -> np.ndarray:
-    out = np.array(array, dtype=float, copy=True)
-    out.setflags(write=False)
-    return out
 
 
 def _vec3(vec: Any) -> np.ndarray:
@@ -338,7 +332,7 @@ def _check_landmark_map(
         raise InputError(f"{field_name} lacks {missing}; it needs {list(LANDMARK_NAMES)}")
     out = {}
     for name in LANDMARK_NAMES:
-        out[name] = _readonly(finite_array(f"{field_name}[{name!r}]", items[name], shape))
+        out[name] = readonly_array(finite_array(f"{field_name}[{name!r}]", items[name], shape))
     return MappingProxyType(out)
 
 
@@ -378,12 +372,12 @@ class OsimPoses:
                 "pelvis_rotation_in_ground must hold rotation matrices (RᵀR = I), "
                 f"got an error of {orthonormality:.3g}"
             )
-        object.__setattr__(self, "pelvis_rotation_in_ground", _readonly(rotation))
+        object.__setattr__(self, "pelvis_rotation_in_ground", readonly_array(rotation))
         if self.torso_rotation_in_ground is not None:
             torso = finite_array(
                 "torso_rotation_in_ground", self.torso_rotation_in_ground, (n, 3, 3)
             )
-            object.__setattr__(self, "torso_rotation_in_ground", _readonly(torso))
+            object.__setattr__(self, "torso_rotation_in_ground", readonly_array(torso))
         object.__setattr__(
             self,
             "landmarks_in_ground_m",
@@ -652,9 +646,9 @@ class OsimSegmentInertial:
                 f"inertia_about_com_in_ground_kg_m2 of {self.name} must be symmetric, "
                 f"got an asymmetry of {asymmetry:.3g} kg·m²"
             )
-        object.__setattr__(self, "com_in_ground_m", _readonly(com))
+        object.__setattr__(self, "com_in_ground_m", readonly_array(com))
         object.__setattr__(
-            self, "inertia_about_com_in_ground_kg_m2", _readonly(0.5 * (inertia + inertia.T))
+            self, "inertia_about_com_in_ground_kg_m2", readonly_array(0.5 * (inertia + inertia.T))
         )
         bodies = tuple(self.bodies)
         if not bodies or not all(isinstance(b, str) for b in bodies):

@@ -49,7 +49,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .._validate import finite_float
+from .._validate import finite_float, readonly_array
 from ..exceptions import DataError, InputError
 
 __all__ = ["TIME_TOLERANCE_S", "Storage", "read_storage", "write_storage"]
@@ -69,12 +69,6 @@ _DECIMAL_COMMA = re.compile(r"^[+-]?\d*,\d+(?:[eE][+-]?\d+)?$")
 # a round trip promises, and more than OpenSim's own %.8f for values of order 1.
 _WRITE_DIGITS = 10
 _MAX_LISTED_LABELS = 12
-
-
-def _readonly(array: np.ndarray) -> np.ndarray:
-    out = np.array(array, dtype=float, copy=True)
-    out.setflags(write=False)
-    return out
 
 
 def _where(source: str) -> str:
@@ -148,8 +142,8 @@ class Storage:
         if not np.all(np.isfinite(values)):
             raise InputError("values must contain only finite numbers (no NaN or inf)")
         object.__setattr__(self, "labels", labels)
-        object.__setattr__(self, "time_s", _readonly(time_s))
-        object.__setattr__(self, "values", _readonly(values))
+        object.__setattr__(self, "time_s", readonly_array(time_s))
+        object.__setattr__(self, "values", readonly_array(values))
 
     @property
     def n_rows(self) -> int:

@@ -33,7 +33,15 @@ from types import MappingProxyType
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .._validate import finite_array, finite_float, float_in_range, one_of, positive_float
+from .._validate import (
+    finite_array,
+    finite_float,
+    float_in_range,
+    one_of,
+    positive_float,
+    readonly_array,
+    readonly_map,
+)
 from ..exceptions import DataError, InputError
 
 try:  # Python >= 3.11
@@ -130,16 +138,6 @@ _TIME_TOLERANCE_S = 2e-3
 _PCT_EPS = 1e-9
 
 
-def _readonly(array: np.ndarray) -> np.ndarray:
-    out = np.array(array, copy=True)
-    out.setflags(write=False)
-    return out
-
-
-def _readonly_map(items: Mapping[str, np.ndarray]) -> Mapping[str, np.ndarray]:
-    return MappingProxyType({name: _readonly(value) for name, value in items.items()})
-
-
 def _check_map(
     field_name: str, items: Mapping[str, object], keys: Sequence[str], shape: tuple
 ) -> dict[str, np.ndarray]:
@@ -179,11 +177,11 @@ class SegmentKinematics:
         n = finite_array("theta_rad", self.theta_rad, (None,)).shape[0]
         for name in ("theta_rad", "omega_rad_s", "alpha_rad_s2"):
             object.__setattr__(
-                self, name, _readonly(finite_array(name, getattr(self, name), (n,)))
+                self, name, readonly_array(finite_array(name, getattr(self, name), (n,)))
             )
         for name in ("com_m", "com_velocity_m_s", "com_acceleration_m_s2"):
             value = finite_array(name, getattr(self, name), (n, 2))
-            object.__setattr__(self, name, _readonly(value))
+            object.__setattr__(self, name, readonly_array(value))
 
 
 @dataclass(frozen=True, eq=False)
@@ -210,7 +208,7 @@ class JointKinematics:
         n = finite_array("theta_rad", self.theta_rad, (None,)).shape[0]
         for name in ("theta_rad", "omega_rad_s", "alpha_rad_s2"):
             object.__setattr__(
-                self, name, _readonly(finite_array(name, getattr(self, name), (n,)))
+                self, name, readonly_array(finite_array(name, getattr(self, name), (n,)))
             )
 
 
@@ -234,7 +232,7 @@ class SegmentEnergy:
         n = finite_array("potential_J", self.potential_J, (None,)).shape[0]
         for name in ("potential_J", "translational_J", "rotational_J", "total_J"):
             object.__setattr__(
-                self, name, _readonly(finite_array(name, getattr(self, name), (n,)))
+                self, name, readonly_array(finite_array(name, getattr(self, name), (n,)))
             )
 
 
@@ -286,10 +284,10 @@ class Reactions:
             )
         forces = _check_map("joint_force_N", self.joint_force_N, JOINT_FORCE_NAMES, (n, 2))
         moments = _check_map("joint_moment_Nm", self.joint_moment_Nm, JOINT_FORCE_NAMES, (n,))
-        object.__setattr__(self, "grf_in_world_N", _readonly(grf))
-        object.__setattr__(self, "cop_x_m", _readonly(cop))
-        object.__setattr__(self, "joint_force_N", _readonly_map(forces))
-        object.__setattr__(self, "joint_moment_Nm", _readonly_map(moments))
+        object.__setattr__(self, "grf_in_world_N", readonly_array(grf))
+        object.__setattr__(self, "cop_x_m", readonly_array(cop))
+        object.__setattr__(self, "joint_force_N", readonly_map(forces))
+        object.__setattr__(self, "joint_moment_Nm", readonly_map(moments))
 
     @property
     def force_plate_loaded(self) -> np.ndarray:
@@ -529,8 +527,10 @@ class WinterGait:
             raise InputError("frame must hold at least 2 consecutive frame numbers")
         if not isinstance(self.events, GaitEvents) or not isinstance(self.reactions, Reactions):
             raise InputError("events must be a GaitEvents and reactions a Reactions")
-        object.__setattr__(self, "frame", _readonly(frame))
-        object.__setattr__(self, "time_s", _readonly(finite_array("time_s", self.time_s, (n,))))
+        object.__setattr__(self, "frame", readonly_array(frame, None))
+        object.__setattr__(
+            self, "time_s", readonly_array(finite_array("time_s", self.time_s, (n,)))
+        )
         object.__setattr__(
             self, "sample_rate_hz", positive_float("sample_rate_hz", self.sample_rate_hz, "Hz")
         )
@@ -547,7 +547,7 @@ class WinterGait:
             ("raw_markers_m", MARKER_NAMES),
         ):
             object.__setattr__(
-                self, name, _readonly_map(_check_map(name, getattr(self, name), keys, (n, 2)))
+                self, name, readonly_map(_check_map(name, getattr(self, name), keys, (n, 2)))
             )
         for name, keys, kind in (
             ("segments", SEGMENT_NAMES, SegmentKinematics),

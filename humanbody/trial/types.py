@@ -30,7 +30,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .._validate import finite_array, nonnegative_float, one_of, positive_float
+from .._validate import finite_array, nonnegative_float, one_of, positive_float, readonly_array
 from ..exceptions import DataError, InputError
 from ..model.anthropometry import Subject
 from .trajectory import Trajectory
@@ -57,12 +57,6 @@ DEFAULT_EVENT_THRESHOLD_N = 20.0
 DEFAULT_MIN_PHASE_S = 0.05
 
 
-def _readonly(array: np.ndarray) -> np.ndarray:
-    array = np.array(array, dtype=float)
-    array.flags.writeable = False
-    return array
-
-
 @dataclass(frozen=True, eq=False)
 class FootPose:
     """The measured foot's planar pose, to which a centre of pressure is relative.
@@ -83,9 +77,9 @@ class FootPose:
     def __post_init__(self) -> None:
         origin = finite_array("origin_in_world_m", self.origin_in_world_m, (None, 2))
         n = origin.shape[0]
-        object.__setattr__(self, "origin_in_world_m", _readonly(origin))
+        object.__setattr__(self, "origin_in_world_m", readonly_array(origin))
         object.__setattr__(
-            self, "pitch_rad", _readonly(finite_array("pitch_rad", self.pitch_rad, (n,)))
+            self, "pitch_rad", readonly_array(finite_array("pitch_rad", self.pitch_rad, (n,)))
         )
 
 
@@ -136,9 +130,9 @@ class FootReaction:
                 )
             if self.measured_foot.pitch_rad.shape[0] != n:
                 raise InputError(f"measured_foot must have {n} samples")
-        object.__setattr__(self, "force_in_world_N", _readonly(force))
-        object.__setattr__(self, "cop_in_world_m", _readonly(cop))
-        object.__setattr__(self, "moment_in_world_Nm", _readonly(moment))
+        object.__setattr__(self, "force_in_world_N", readonly_array(force))
+        object.__setattr__(self, "cop_in_world_m", readonly_array(cop))
+        object.__setattr__(self, "moment_in_world_Nm", readonly_array(moment))
 
     @property
     def n_samples(self) -> int:
@@ -168,7 +162,7 @@ class FootEvents:
             times = finite_array(name, getattr(self, name), (None,))
             if np.any(np.diff(times) <= 0.0):
                 raise InputError(f"{name} must be increasing, got {times.tolist()}")
-            object.__setattr__(self, name, _readonly(times))
+            object.__setattr__(self, name, readonly_array(times))
         object.__setattr__(
             self, "threshold_N", nonnegative_float("threshold_N", self.threshold_N, "N")
         )
@@ -341,7 +335,7 @@ class Trial:
                 )
         if self.reference_moments_Nm is not None:
             moments = {
-                k: _readonly(finite_array(f"reference_moments_Nm[{k!r}]", v, (n,)))
+                k: readonly_array(finite_array(f"reference_moments_Nm[{k!r}]", v, (n,)))
                 for k, v in self.reference_moments_Nm.items()
             }
             object.__setattr__(self, "reference_moments_Nm", MappingProxyType(moments))
