@@ -394,8 +394,8 @@ class OsimPoses:
         return int(self.pelvis_rotation_in_ground.shape[0])
 
 
-#: The trunk's body in gait2354, gait2392 and Rajagopal 2015.
 TORSO_BODY = "torso"
+"""The trunk's body in gait2354, gait2392 and Rajagopal 2015."""
 
 
 def _resolve_markers(

@@ -83,9 +83,6 @@ __all__ = [
 ]
 
 BSIP_CHOICES = ("dumas2007", "winter1990", "model")
-#: This package's joint → OpenSim's generalized-force column (gait2354/2392, Rajagopal).
-#: The signs agree: hip flexion, knee extension and ankle dorsiflexion are positive in both
-#: (every sagittal joint here turns about +Z, and OpenSim's knee_angle is + in extension).
 OPENSIM_MOMENT_COLUMNS = {
     f"{side}_{joint}": f"{coordinate}_{side[0]}_moment"
     for side in SIDES
@@ -95,8 +92,11 @@ OPENSIM_MOMENT_COLUMNS = {
         ("ankle", "ankle_angle"),
     )
 }
-#: Bodies of each foot, by OpenSim's usual names (gait2354, gait2392, Rajagopal 2015).
+"""This package's joint → OpenSim's generalized-force column (gait2354/2392, Rajagopal). The signs
+agree: hip flexion, knee extension and ankle dorsiflexion are positive in both (every sagittal
+joint here turns about +Z, and OpenSim's knee_angle is + in extension)."""
 FOOT_BODIES = {side: tuple(f"{b}_{side[0]}" for b in ("talus", "calcn", "toes")) for side in SIDES}
+"""Bodies of each foot, by OpenSim's usual names (gait2354, gait2392, Rajagopal 2015)."""
 # A walking joint angle stays within ±180°; a column declared in radians whose values reach
 # 4 rad (229°) is degrees.
 _MAX_PLAUSIBLE_RAD = 4.0
@@ -293,10 +293,10 @@ def _stature_m(sex: str, lengths: Mapping[str, float]) -> float:
     return REFERENCE_HEIGHT_M[sex] * (lengths["thigh"] + lengths["shank"]) / reference
 
 
-#: The part of each stance, as fractions of it, where the foot is flat on the floor: after
-#: the loading response, before the heel rises (Perry's mid-stance, 10–30 % of the cycle,
-#: is 1/6 to 1/2 of a 60 % stance).
 _FLAT_FOOT_FRACTIONS = (0.25, 0.45)
+"""The part of each stance, as fractions of it, where the foot is flat on the floor: after the
+loading response, before the heel rises (Perry's mid-stance, 10–30 % of the cycle, is 1/6 to 1/2
+of a 60 % stance)."""
 
 
 def _flat_frames(events, time_s: np.ndarray) -> dict[str, np.ndarray]:
@@ -314,9 +314,9 @@ def _flat_frames(events, time_s: np.ndarray) -> dict[str, np.ndarray]:
     return out
 
 
-#: A foot flat on the ground that moves faster than this is on a moving belt: walking
-#: overground, a flat foot's ankle moves by a few cm/s at most.
 _BELT_SPEED_MIN_M_S = 0.2
+"""A foot flat on the ground that moves faster than this is on a moving belt: walking overground, a
+flat foot's ankle moves by a few cm/s at most."""
 
 
 def _belt_velocity(

@@ -105,6 +105,12 @@ def write_text_atomic(path: str | os.PathLike[str], text: str, *, overwrite: boo
 
     Raises:
         InputError: As for `staged_file`.
+
+    Example:
+        >>> import tempfile, pathlib
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "note.txt"
+        >>> write_text_atomic(path, "hello").read_text()
+        'hello'
     """
     with staged_file(path, overwrite=overwrite) as temporary:
         write_new(temporary, text.encode("utf-8"))
@@ -159,6 +165,18 @@ def staged_folder(
     Raises:
         InputError: As for `check_folder_target`, or a write failed: one line naming
             the path (as it would be in ``out``) and the system's reason.
+
+    Example:
+        The folder appears complete or not at all:
+
+        >>> import tempfile, pathlib
+        >>> out = pathlib.Path(tempfile.mkdtemp()) / "results"
+        >>> with staged_folder(out) as staging:
+        ...     _ = (staging / "a.txt").write_text("done")
+        ...     out.exists()
+        False
+        >>> sorted(p.name for p in out.iterdir())
+        ['a.txt']
     """
     out = check_folder_target(out, force, option)
     target = out.resolve()  # "." or "x/.." have no name of their own

@@ -29,10 +29,10 @@ every row must hold one finite number per label, the counts in the header must m
 data, and time must increase strictly.
 
 Values are kept exactly as in the file, without unit conversion:
-[`Storage.in_degrees`][humanbody.io.storage.Storage.in_degrees]
+``Storage.in_degrees``
 says what the header declares. Note that OpenSim itself assumes degrees for a legacy
 (version < 1) ``.mot`` file whatever its header says;
-[`Storage.in_degrees`][humanbody.io.storage.Storage.in_degrees] does not,
+``Storage.in_degrees`` does not,
 it reports the header (``False`` when the header does not say).
 """
 
@@ -468,6 +468,18 @@ def write_storage(
             name; ``path``
             exists and ``overwrite`` is false, or is a folder; the file cannot be written
             (the message names the path and the system's reason).
+
+    Example:
+        A written table reads back with the same labels and values:
+
+        >>> import tempfile, pathlib
+        >>> import numpy as np
+        >>> table = Storage("Coordinates", np.array([0.0, 0.01]), ("knee_angle_r",),
+        ...                 np.array([[5.0], [6.5]]), in_degrees=True)
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "knee.mot"
+        >>> back = read_storage(write_storage(path, table))
+        >>> back.labels, back.values[:, 0].tolist(), back.in_degrees
+        (('knee_angle_r',), [5.0, 6.5], True)
     """
     if not isinstance(storage, Storage):
         raise InputError(f"storage must be a Storage, got {type(storage).__name__}")

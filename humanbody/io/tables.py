@@ -18,9 +18,6 @@ __all__ = [
     "write_text_atomic",
 ]
 
-#: Columns of the inverse-dynamics table. Torques in the model's convention: about +Z,
-#: parent on child, which is Winter's (1990, A.5) moment on the distal segment, CCW +;
-#: angles the joints' (hip flexion, knee extension, ankle dorsiflexion positive).
 INVERSE_CSV_COLUMNS = (
     "time_s",
     "cycle_pct",
@@ -46,6 +43,9 @@ INVERSE_CSV_COLUMNS = (
     "left_knee_angle_rad",
     "left_ankle_angle_rad",
 )
+"""Columns of the inverse-dynamics table. Torques in the model's convention: about +Z, parent on
+child, which is Winter's (1990, A.5) moment on the distal segment, CCW +; angles the joints'
+(hip flexion, knee extension, ankle dorsiflexion positive)."""
 
 
 def write_inverse_csv(path: str | os.PathLike[str], result, *, overwrite: bool = False) -> Path:

@@ -72,10 +72,10 @@ __all__ = [
 
 SEXES = ("female", "male")
 
-#: Segments of the legged model, in the tables' names → the package's names.
 LOWER_SEGMENTS = ("pelvis", "thigh", "shank", "foot")
-#: Segments of the upper body lumped onto the pelvis.
+"""Segments of the legged model, in the tables' names → the package's names."""
 UPPER_SEGMENTS = ("head_neck", "thorax", "arm", "forearm", "hand")
+"""Segments of the upper body lumped onto the pelvis."""
 
 _TABLE_NAMES = {
     "pelvis": "Pelvis",
@@ -89,29 +89,25 @@ _TABLE_NAMES = {
     "hand": "Hand",
 }
 
-#: Mean statures [m] of the samples behind the tables (McConville et al. 1980, 31 men;
-#: Young et al. 1983, 46 women), used to scale the mean segment lengths by stature.
 REFERENCE_HEIGHT_M = MappingProxyType({"male": 1.77, "female": 1.61})
+"""Mean statures [m] of the samples behind the tables (McConville et al. 1980, 31 men; Young et al.
+1983, 46 women), used to scale the mean segment lengths by stature."""
 
-#: Glenohumeral joint centre relative to the C7/T1 joint centre, as fractions of the thorax
-#: length: 0.17 L below and 0.38 L lateral. An assumption of this package (the tables give
-#: no shoulder position); it puts the shoulders about 8 cm below C7 and 18 cm to the side
-#: for the mean man.
 SHOULDER_BELOW_C7_FRAC = 0.17
+"""Glenohumeral joint centre relative to the C7/T1 joint centre, as fractions of the thorax length:
+0.17 L below and 0.38 L lateral. An assumption of this package (the tables give no shoulder
+position); it puts the shoulders about 8 cm below C7 and 18 cm to the side for the mean man."""
 SHOULDER_LATERAL_FRAC = 0.38
 
-#: Hip joint centres lie 0.36 of the inter-ASIS width to each side of the pelvis midline
-#: (Bell, Pedersen & Brand 1990, J. Biomech. 23:617–621), the width being the tables'
-#: AltPelvis mean length scaled by stature.
 HIP_LATERAL_FRAC_OF_ASIS = 0.36
+"""Hip joint centres lie 0.36 of the inter-ASIS width to each side of the pelvis midline (Bell,
+Pedersen & Brand 1990, J. Biomech. 23:617–621), the width being the tables' AltPelvis mean
+length scaled by stature."""
 
 
-#: The body segment inertial parameter tables a subject can use.
 BSIP_TABLES = ("dumas2007", "winter1990", "model")
+"""The body segment inertial parameter tables a subject can use."""
 
-#: Winter (1990), table 3.1 (after Dempster 1955): mass fraction of body mass, centre of
-#: mass from the proximal end and sagittal radius of gyration about it, both as fractions of
-#: the segment length (foot: ankle to the metatarsal heads).
 WINTER_LEG_BSIP = MappingProxyType(
     {
         "thigh": (0.100, 0.433, 0.323),
@@ -119,6 +115,9 @@ WINTER_LEG_BSIP = MappingProxyType(
         "foot": (0.0145, 0.50, 0.475),
     }
 )
+"""Winter (1990), table 3.1 (after Dempster 1955): mass fraction of body mass, centre of mass from
+the proximal end and sagittal radius of gyration about it, both as fractions of the segment
+length (foot: ankle to the metatarsal heads)."""
 
 
 @dataclass(frozen=True)
@@ -345,9 +344,9 @@ class Subject:
         return row.mean_length_m * self.height_m / REFERENCE_HEIGHT_M[self.sex]
 
 
-#: Plausible whole-body mass [kg] and body-mass index [kg/m²] of a
-#: [`Subject`][humanbody.model.anthropometry.Subject].
 PLAUSIBLE_BODY_MASS_KG = (10.0, 300.0)
+"""Plausible whole-body mass [kg] and body-mass index [kg/m²] of a
+[`Subject`][humanbody.model.anthropometry.Subject]."""
 PLAUSIBLE_BMI_KG_M2 = (12.0, 60.0)
 
 
@@ -418,8 +417,8 @@ def mirror_to_left(segment: SegmentInertia, name: str) -> SegmentInertia:
     )
 
 
-#: The segments a ``bsip="model"`` subject gives (right side, in its SCS).
 MODEL_LEG_SEGMENTS = ("thigh", "shank", "foot")
+"""The segments a ``bsip="model"`` subject gives (right side, in its SCS)."""
 
 
 def _check_leg_inertias(bsip: str, leg_inertias: object, body_mass_kg: float) -> None:
@@ -566,6 +565,16 @@ def compute_body_segments(subject: Subject, upper_body: bool = True) -> BodySegm
 
     Returns:
         The bodies, the lumped mass and the hip joint centre in the pelvis SCS.
+
+    Example:
+        The segments carry the subject's whole mass (the upper body lumped on the pelvis):
+
+        >>> segments = compute_body_segments(Subject("male", body_mass_kg=75.0, height_m=1.77))
+        >>> list(segments.segments)
+        ['right_thigh', 'left_thigh', 'right_shank', 'left_shank', 'right_foot', 'left_foot']
+        >>> total = segments.pelvis.mass_kg + sum(s.mass_kg for s in segments.segments.values())
+        >>> round(total, 6)
+        75.0
     """
     right = {
         seg: compute_segment_inertia(subject, seg, f"right_{seg}")

@@ -176,6 +176,16 @@ def solve_wahba(vectors_a: object, vectors_b: object, weights: object = None) ->
         InputError: On wrong shapes, non-finite values, invalid weights, or fewer than two
             non-collinear vectors (second singular value of B at most
             [`RANK_TOLERANCE`][humanbody.model.frames.RANK_TOLERANCE] times the first).
+
+    Example:
+        A known rotation is recovered from the vectors it rotates:
+
+        >>> import numpy as np
+        >>> rotation_a_to_b = rotation_about_z(0.3)
+        >>> a = np.random.default_rng(0).normal(size=(5, 3))
+        >>> b = a @ rotation_a_to_b.T
+        >>> bool(np.allclose(solve_wahba(a, b), rotation_a_to_b))
+        True
     """
     return np.array(solve_wahba_with_diagnostics(vectors_a, vectors_b, weights).rotation)
 
@@ -251,6 +261,16 @@ def build_segment_frame(
     Raises:
         InputError: On non-finite input, not exactly one hint, coincident joint centres, or a
             hint (nearly) parallel to Y.
+
+    Example:
+        A thigh from the hip centre down to the knee centre, Z to the right:
+
+        >>> hip_m, knee_m = [0.0, 0.9, 0.0], [0.0, 0.5, 0.0]
+        >>> frame = build_segment_frame(hip_m, knee_m, right_hint=[0.0, 0.0, 1.0])
+        >>> frame.origin_in_reference_m.tolist()
+        [0.0, 0.9, 0.0]
+        >>> frame.rotation_scs_to_reference.round(3).tolist()
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     """
     proximal = finite_array("proximal_joint_centre_m", proximal_joint_centre_m, (3,))
     distal = finite_array("distal_joint_centre_m", distal_joint_centre_m, (3,))

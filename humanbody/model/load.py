@@ -44,8 +44,8 @@ __all__ = [
 ]
 
 BASES = ("planar", "free-flyer", "fixed")
-#: Standard gravity [m/s²], along −Y of the world.
 GRAVITY_M_S2 = 9.81
+"""Standard gravity [m/s²], along −Y of the world."""
 OUT_OF_PLANE_JOINTS = tuple(
     f"{side}_{name}"
     for side in SIDES
@@ -53,12 +53,12 @@ OUT_OF_PLANE_JOINTS = tuple(
 )
 _REQUIRED_LINKS = ("pelvis", *(f"{s}_{seg}" for s in SIDES for seg in ("thigh", "shank", "foot")))
 _INERTIA_KEYS = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-#: Relative tolerance of the inertia checks, on the largest principal moment. The URDF
-#: stores 10 significant digits ([`urdf`][humanbody.model.urdf]): rounding moves a
-#: principal moment by ~1e-10 of the largest, so 1e-7 passes any rounded file yet refuses
-#: a tensor whose moments violate the triangle inequality by more than a rounding (a flat
-#: plate is the limit, A + B = C exactly; no body segment comes near it).
 INERTIA_RTOL = 1e-7
+"""Relative tolerance of the inertia checks, on the largest principal moment. The URDF stores 10
+significant digits ([`urdf`][humanbody.model.urdf]): rounding moves a principal moment by ~1e-10
+of the largest, so 1e-7 passes any rounded file yet refuses a tensor whose moments violate the
+triangle inequality by more than a rounding (a flat plate is the limit, A + B = C exactly; no
+body segment comes near it)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,7 +289,7 @@ def load_model(
 
     Args:
         path_or_subject: A URDF file written by `humanbody.write_urdf`, or a
-            [`Subject`][humanbody.model.load.Subject] (its URDF is built in memory).
+            [`Subject`][humanbody.model.anthropometry.Subject] (its URDF is built in memory).
         base: ``"planar"`` (sagittal plane), ``"free-flyer"`` or ``"fixed"``.
         sagittal: Lock the out-of-plane joints at 0; default true for the planar base
             (which cannot move out of the plane anyway) and false otherwise.
@@ -302,6 +302,14 @@ def load_model(
         ModelError: The file is missing or malformed, lacks a link or joint the body
             needs, or has a link inertial that is no rigid body
             ([`check_urdf_inertials`][humanbody.model.load.check_urdf_inertials]).
+
+    Example:
+        Winter's subject on a planar root (x, y, pitch) with hips, knees and ankles:
+
+        >>> from humanbody.model.subjects import winter_subject
+        >>> body = load_model(winter_subject())
+        >>> body.base, body.model.nq, body.model.nv, round(body.body_mass_kg, 2)
+        ('planar', 10, 9, 56.7)
     """
     if base not in BASES:
         raise InputError(f"base must be one of {', '.join(BASES)}, got {base!r}")

@@ -36,9 +36,9 @@ __all__ = [
 ]
 
 WINTER_HEIGHT_M = 1.56
-#: Body masses [kg] of the Dumas mean subjects: round values chosen by us (the tables'
-#: statures are the source samples' means; their masses are not used by the tables).
 _MEAN_MASS_KG = {"male": 75.0, "female": 60.0}
+"""Body masses [kg] of the Dumas mean subjects: round values chosen by us (the tables' statures are
+the source samples' means; their masses are not used by the tables)."""
 
 
 def dumas_mean_subject(sex: str) -> Subject:
@@ -55,6 +55,11 @@ def winter_subject(bsip: str = "dumas2007") -> Subject:
     Args:
         bsip: ``"dumas2007"`` (default) or ``"winter1990"`` for Winter's own leg segment
             parameters (see [`Subject`][humanbody.model.anthropometry.Subject]).
+
+    Example:
+        >>> subject = winter_subject()
+        >>> subject.sex, subject.body_mass_kg, subject.height_m
+        ('female', 56.7, 1.56)
     """
     from ..trial.gait import load_winter
 

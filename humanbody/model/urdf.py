@@ -68,13 +68,12 @@ __all__ = [
 ]
 
 SIDES = ("right", "left")
-#: The joints of the sagittal model, per side.
 SAGITTAL_JOINTS = ("hip", "knee", "ankle")
-#: Suffixes of the 4 contact frames of a foot, heel to toe.
+"""The joints of the sagittal model, per side."""
 CONTACT_POINT_NAMES = ("sole_0_heel", "sole_1", "sole_2", "sole_3_toe")
+"""Suffixes of the 4 contact frames of a foot, heel to toe."""
 MESH_FILENAME = "meshes/unit_sphere.obj"
 
-#: RGBA colour of each segment's ellipsoid (the left side a darker shade).
 SEGMENT_COLOURS: Mapping[str, tuple[float, float, float, float]] = {
     "pelvis": (0.55, 0.55, 0.60, 1.0),
     "right_thigh": (0.85, 0.20, 0.20, 1.0),
@@ -84,6 +83,7 @@ SEGMENT_COLOURS: Mapping[str, tuple[float, float, float, float]] = {
     "left_shank": (0.10, 0.40, 0.15, 1.0),
     "left_foot": (0.10, 0.18, 0.50, 1.0),
 }
+"""RGBA colour of each segment's ellipsoid (the left side a darker shade)."""
 
 _EFFORT_NM = 500.0
 _VELOCITY_RAD_S = 30.0
@@ -186,6 +186,14 @@ def build_urdf(
 
     Returns:
         The URDF XML; the same inputs give the same bytes.
+
+    Example:
+        The text names the subject's links; Pinocchio and yourdfpy read it:
+
+        >>> from humanbody.model.subjects import winter_subject
+        >>> text = build_urdf(winter_subject())
+        >>> text.startswith("<?xml"), "right_thigh" in text
+        (True, True)
     """
     if not isinstance(subject, Subject):
         raise InputError(f"subject must be a humanbody.Subject, got {type(subject).__name__}")
@@ -216,11 +224,10 @@ def build_urdf(
     return text.decode("utf-8")
 
 
-#: Significant digits of every number written into a URDF. Ten digits are 0.1 nm on a
-#: metre and 1e-10 of a mass: far below any physical meaning, yet coarse enough that the
-#: last-bit differences between builds of numpy/scipy (eigen-decompositions, rpy angles)
-#: do not change the text.
 URDF_SIGNIFICANT_DIGITS = 10
+"""Significant digits of every number written into a URDF. Ten digits are 0.1 nm on a metre and
+1e-10 of a mass: far below any physical meaning, yet coarse enough that the last-bit differences
+between builds of numpy/scipy (eigen-decompositions, rpy angles) do not change the text."""
 _NUMERIC_ATTRIBUTES = frozenset(
     {"xyz", "rpy", "scale", "value", "rgba", "effort", "velocity", "lower", "upper"}
     | {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}
@@ -372,7 +379,11 @@ def unit_sphere_obj(subdivisions: int = 2) -> str:
 
 
 def write_urdf(
-    path: str | Path, subject: Subject, upper_body: bool = True, overwrite: bool = True, **kwargs
+    path: str | Path,
+    subject: Subject,
+    upper_body: bool = True,
+    overwrite: bool = True,
+    **kwargs: object,
 ) -> Path:
     """Build a subject's URDF and write it, with its unit-sphere mesh beside it.
 
