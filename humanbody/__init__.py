@@ -28,6 +28,7 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
         simulate,
     )
     from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
+    from .dynamics.moment_error import MomentErrorDecomposition, compute_moment_error_parts
     from .dynamics.tuning import ContactFit, fit_contact
     from .exceptions import (
         DataError,
@@ -97,6 +98,8 @@ _EXPORTS = {
     "load_winter": "trial.gait",
     "InverseDynamicsResult": "dynamics.inverse",
     "inverse_dynamics": "dynamics.inverse",
+    "MomentErrorDecomposition": "dynamics.moment_error",
+    "compute_moment_error_parts": "dynamics.moment_error",
     "load_opensim_trial": "io.opensim_trial",
     "load_winter_trial": "io.winter",
     "BodyModel": "model.load",
@@ -150,6 +153,7 @@ __all__ = [
     "InputError",
     "InverseDynamicsResult",
     "ModelError",
+    "MomentErrorDecomposition",
     "PDTorque",
     "PassiveJoint",
     "ReplayError",
@@ -168,6 +172,7 @@ __all__ = [
     "build_urdf",
     "compute_body_segments",
     "compute_contact_forces",
+    "compute_moment_error_parts",
     "compute_segment_inertia",
     "detect_foot_events",
     "dumas_mean_subject",
