@@ -12,16 +12,13 @@ Set HUMANBODY_EXAMPLE_QUICK=1 for a short fit (one start, three iterations).
 import math
 import os
 
+from humanbody.io.winter import load_winter_trial
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
+from humanbody.plots import plot_underactuated_angles, plot_underactuated_torques
 from humanbody.trial.gait import load_winter
 from humanbody.trial.trajectory import winter_stride_trajectory
-from humanbody.underactuated.fit import (
-    UnderactuatedConfig,
-    fit_underactuated,
-    plot_angles,
-    plot_torques,
-)
+from humanbody.underactuated import FitOptions, UnderactuatedConfig, fit_underactuated
 
 
 def main() -> None:
@@ -29,9 +26,10 @@ def main() -> None:
     gait = load_winter()
     body = load_model(winter_subject())
     stride = winter_stride_trajectory(body, gait)
+    trial = load_winter_trial(body, gait)
     config = UnderactuatedConfig()  # the paper's choice, with the trunk PD
-    budget = {"n_starts": 1, "max_iterations": 3} if quick else {}
-    result = fit_underactuated(body, stride, config, gait=gait, **budget)
+    options = FitOptions(n_starts=1, max_iterations=3) if quick else FitOptions()
+    result = fit_underactuated(body, stride, config, trial=trial, options=options)
     print(
         f"fit: {result.n_starts} start(s), {result.n_iterations} iterations,"
         f" {result.n_evaluations} rollouts in {result.wall_time_s:.1f} s"
@@ -54,8 +52,8 @@ def main() -> None:
     print(f"  trunk pitch RMSE {m['trunk_angle_rmse_deg']:.2f}°, upright: {m['upright']}")
     print(f"  one simulation: {m['steps']} steps in {1e3 * m['wall_s']:.1f} ms")
     for path in (
-        plot_angles(result, body, stride, "underactuated_fig5.png", gait),
-        plot_torques(result, body, stride, "underactuated_fig6.png", gait),
+        plot_underactuated_angles(result, body, stride, "underactuated_fig5.png", trial),
+        plot_underactuated_torques(result, body, stride, "underactuated_fig6.png", trial),
     ):
         print(f"  wrote {path}")
 

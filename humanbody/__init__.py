@@ -53,11 +53,14 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .model.load import BodyModel, load_model
     from .model.subjects import dumas_mean_subject, winter_subject
     from .model.urdf import build_urdf, write_urdf
+    from .pipeline.simulate import SimulateOptions, run_simulation
     from .pipeline.trial import run_trial_inverse, tune_trial_contact
     from .trial.gait import WinterGait, load_winter
     from .trial.trajectory import Trajectory, winter_stride_trajectory
     from .trial.types import FootEvents, FootPose, FootReaction, Trial, detect_foot_events
-    from .underactuated.fit import UnderactuatedConfig, UnderactuatedResult, fit_underactuated
+    from .underactuated.config import UnderactuatedConfig
+    from .underactuated.fit import FitOptions, fit_underactuated
+    from .underactuated.result import UnderactuatedResult
 
 __version__ = "0.1.0"
 
@@ -112,8 +115,11 @@ _EXPORTS = {
     "detect_foot_events": "trial.types",
     "run_trial_inverse": "pipeline.trial",
     "tune_trial_contact": "pipeline.trial",
-    "UnderactuatedConfig": "underactuated.fit",
-    "UnderactuatedResult": "underactuated.fit",
+    "SimulateOptions": "pipeline.simulate",
+    "run_simulation": "pipeline.simulate",
+    "FitOptions": "underactuated.fit",
+    "UnderactuatedConfig": "underactuated.config",
+    "UnderactuatedResult": "underactuated.result",
     "fit_underactuated": "underactuated.fit",
     "build_urdf": "model.urdf",
     "write_urdf": "model.urdf",
@@ -142,6 +148,7 @@ __all__ = [
     "ContactParams",
     "DataError",
     "FitError",
+    "FitOptions",
     "FootEvents",
     "FootGeometry",
     "FootPose",
@@ -154,6 +161,7 @@ __all__ = [
     "PassiveJoint",
     "ReplayError",
     "SegmentInertia",
+    "SimulateOptions",
     "SimulationError",
     "SimulationResult",
     "StepTorque",
@@ -181,6 +189,7 @@ __all__ = [
     "load_winter",
     "load_winter_trial",
     "relative_rotation_from_landmarks",
+    "run_simulation",
     "run_trial_inverse",
     "simulate",
     "simulate_batch",

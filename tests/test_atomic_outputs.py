@@ -348,7 +348,7 @@ def test_staged_folder_names_the_target_path_in_errors(tmp_path):
 
 
 def test_figure_written_through_a_temporary(tmp_path):
-    from humanbody.compare import _save
+    from humanbody.plots import _save
 
     target = tmp_path / "fig.png"
     target.write_bytes(b"old")

@@ -12,7 +12,7 @@ import pytest
 
 from humanbody.cli import main as cli
 from humanbody.exceptions import DataError, InputError
-from humanbody.underactuated.fit import ROLES, UnderactuatedConfig, trial_single_support
+from humanbody.underactuated import ROLES, UnderactuatedConfig, trial_single_support
 
 pytest.importorskip("opensim")
 

@@ -1,4 +1,4 @@
-"""Tests of the underactuated model of single support (humanbody.underactuated.fit) and of
+"""Tests of the underactuated model of single support (humanbody.underactuated), its figures and
 ``humanbody simulate``."""
 
 from __future__ import annotations
@@ -17,12 +17,17 @@ from humanbody.exceptions import FitError, InputError
 from humanbody.io.winter import load_winter_trial
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
+from humanbody.plots import plot_underactuated_angles, plot_underactuated_torques
 from humanbody.trial.gait import ROSE_GAMBLE_PHASES, load_winter
 from humanbody.trial.trajectory import winter_stride_trajectory
-from humanbody.underactuated.fit import (
+from humanbody.underactuated import (
     ROLES,
     STRIDE_ROLES,
+    FitOptions,
+    JacobianEvaluator,
     PassiveElastic,
+    ResidualWeights,
+    ShootingProblem,
     StepActuated,
     TrunkPD,
     UnderactuatedConfig,
@@ -32,12 +37,10 @@ from humanbody.underactuated.fit import (
     evaluate_underactuated,
     fit_underactuated,
     nominal_contact,
-    plot_angles,
-    plot_torques,
     state_at_cycle,
 )
 
-# The issue's targets over 12–50 % (angle RMSE [°] against Winter).
+# The targets over 12–50 % (angle RMSE [°] against Winter).
 TARGET_ANGLE_RMSE_DEG = {
     "stance_hip": 3.5,
     "stance_knee": 6.0,
@@ -71,8 +74,8 @@ def trial(body, gait):
 @pytest.fixture(scope="module")
 def short_fit(body, stride):
     # 3 residual evaluations from the inverse-dynamics start: measured at about 2 s on
-    # 2 cores, angle errors 0.2–1° (the issue's targets are 2.5–6°). No trial: Winter's.
-    return fit_underactuated(body, stride, n_starts=1, max_iterations=3)
+    # 2 cores, angle errors 0.2–1° (the targets are 2.5–6°). No trial: Winter's.
+    return fit_underactuated(body, stride, options=FitOptions(n_starts=1, max_iterations=3))
 
 
 # --- configuration -------------------------------------------------------------------------
@@ -123,6 +126,16 @@ def test_stride_config_names_joints_by_side():
         (lambda: StepActuated(max_torque_Nm=-1.0), "max_torque_Nm"),
         (lambda: PassiveElastic(damping_Nms_per_rad=-1.0), "damping_Nms_per_rad"),
         (lambda: TrunkPD(stiffness_Nm_per_rad=-800.0), "stiffness_Nm_per_rad"),
+        (lambda: TrunkPD(damping_Nms_per_rad=math.nan), "damping_Nms_per_rad"),
+        (lambda: TrunkPD(role="knee"), "role"),
+        (lambda: FitOptions(n_starts=0), "n_starts"),
+        (lambda: FitOptions(max_iterations=True), "max_iterations"),
+        (lambda: FitOptions(dt_s=-1e-3), "dt_s"),
+        (lambda: FitOptions(integrator="euler"), "integrator"),
+        (lambda: FitOptions(n_workers=0), "n_workers"),
+        (lambda: FitOptions(weights=(0.05, 2.0, 0.0)), "weights"),
+        (lambda: FitOptions(progress="bar"), "progress"),
+        (lambda: ResidualWeights(trunk_weight=-1.0), "trunk_weight"),
     ],
 )
 def test_bad_config_raises_input_error_naming_the_field(make, field):
@@ -137,14 +150,24 @@ def test_params_that_do_not_fit_the_config_are_refused(body, stride, trial):
 
 
 def test_bad_fit_arguments_raise_input_error(body, stride, trial):
-    with pytest.raises(InputError, match="n_starts"):
-        fit_underactuated(body, stride, trial=trial, n_starts=0)
-    with pytest.raises(InputError, match="dt_s"):
-        fit_underactuated(body, stride, trial=trial, dt_s=-1e-3)
-    with pytest.raises(InputError, match="integrator"):
-        fit_underactuated(body, stride, trial=trial, integrator="euler")
     with pytest.raises(InputError, match="contact"):
         fit_underactuated(body, stride, contact={"K": 5e4}, trial=trial)
+    with pytest.raises(InputError, match="options"):
+        fit_underactuated(body, stride, trial=trial, options={"n_starts": 1})
+    with pytest.raises(InputError, match="config"):
+        fit_underactuated(body, stride, "paper", trial=trial)
+
+
+def test_the_trunk_pd_is_validated_as_a_pd_torque():
+    # One rule: TrunkPD's gains are checked by PDTorque, with its messages.
+    from humanbody.dynamics.forward import PDTorque, planar_root_pitch
+
+    for gains in ((-800.0, 80.0), (800.0, math.inf), (True, 80.0)):
+        with pytest.raises(InputError) as pd_error:
+            PDTorque(*gains, 0.0, planar_root_pitch, -1)
+        with pytest.raises(InputError) as trunk_error:
+            TrunkPD(*gains)
+        assert str(trunk_error.value) == str(pd_error.value)
 
 
 # --- state and contact -----------------------------------------------------------------------
@@ -218,7 +241,8 @@ def test_a_short_fit_meets_the_issues_targets(short_fit):
 
 
 def test_the_fit_improves_on_its_inverse_dynamics_start(body, stride, trial, short_fit):
-    start = fit_underactuated(body, stride, trial=trial, n_starts=1, max_iterations=1)
+    one = FitOptions(n_starts=1, max_iterations=1)
+    start = fit_underactuated(body, stride, trial=trial, options=one)
     # One evaluation is the start itself; three give at least a 4-fold smaller cost
     # (measured: 20-fold).
     assert short_fit.cost < 0.25 * start.cost
@@ -257,18 +281,14 @@ def test_metrics_are_rmse_and_r_on_winters_samples(body, stride, gait, short_fit
     assert public == dict(short_fit.metrics)
 
 
-def test_winter_is_the_default_trial_and_gait_is_deprecated(body, stride, gait, trial, short_fit):
-    # A WinterGait still works (the same stride), with a DeprecationWarning.
-    with pytest.warns(DeprecationWarning, match="trial="):
-        old = evaluate_underactuated(body, stride, short_fit.params, gait=gait)
-    assert dict(old.metrics) | {"wall_s": 0} == dict(short_fit.metrics) | {"wall_s": 0}
+def test_winter_is_the_default_trial(body, stride, gait, trial, short_fit):
     # The loader's trial given explicitly is the default: every metric the same.
     given = evaluate_underactuated(body, stride, short_fit.params, trial=trial)
     assert dict(given.metrics) | {"wall_s": 0} == dict(short_fit.metrics) | {"wall_s": 0}
-    with pytest.raises(InputError, match="not both"):
-        fit_underactuated(body, stride, trial=trial, gait=gait)
     with pytest.raises(InputError, match="trial must be"):
         fit_underactuated(body, stride, trial="winter")
+    with pytest.raises(InputError, match="trial must be"):
+        fit_underactuated(body, stride, trial=gait)
 
 
 def test_torques_follow_the_documented_laws(body, stride, short_fit):
@@ -320,19 +340,10 @@ def test_the_stride_machinery_fits_the_first_quarter_by_stages(body, stride, tri
     contact = nominal_contact(
         body, stride, stance_side="left", at_pct=0.0, trial=trial, friction_coefficient=0.8
     )
-    fitted = fit_underactuated(
-        body,
-        stride,
-        config,
-        contact,
-        trial=trial,
-        n_starts=1,
-        max_iterations=2,
-        stage_iterations=2,
-    )
-    start = fit_underactuated(
-        body, stride, config, contact, trial=trial, n_starts=1, max_iterations=1, staged=False
-    )
+    staged = FitOptions(n_starts=1, max_iterations=2, stage_iterations=2)
+    fitted = fit_underactuated(body, stride, config, contact=contact, trial=trial, options=staged)
+    unstaged = FitOptions(n_starts=1, max_iterations=1, staged=False)
+    start = fit_underactuated(body, stride, config, contact=contact, trial=trial, options=unstaged)
     # Measured: 0.4–2.2° after the stages, 2–4.6° at the start; the stride target is 6°.
     for role in STRIDE_ROLES:
         assert fitted.metrics[f"{role}_angle_rmse_deg"] <= 6.0, role
@@ -346,7 +357,8 @@ def test_a_step_too_large_for_the_contact_fails_cleanly(body, stride, trial):
     # 5 ms is beyond the explicit limit of the foot's contact mode (docs/forward.md:
     # about 1.5 ms): every rollout diverges and the fit says so.
     with pytest.raises(FitError, match="diverged"):
-        fit_underactuated(body, stride, trial=trial, dt_s=5e-3, n_starts=1, max_iterations=2)
+        options = FitOptions(dt_s=5e-3, n_starts=1, max_iterations=2)
+        fit_underactuated(body, stride, trial=trial, options=options)
 
 
 def test_params_pickle_and_plots_are_written(short_fit, body, stride, trial, tmp_path):
@@ -355,12 +367,14 @@ def test_params_pickle_and_plots_are_written(short_fit, body, stride, trial, tmp
     params = pickle.loads(pickle.dumps(short_fit.params))
     assert params.levels_Nm == short_fit.params.levels_Nm
     assert isinstance(params.passive["stance_ankle"], PassiveJoint)
-    a = plot_angles(short_fit, body, stride, tmp_path / "fig5.png", trial)
-    b = plot_torques(short_fit, body, stride, tmp_path / "fig6.png")
+    a = plot_underactuated_angles(short_fit, body, stride, tmp_path / "fig5.png", trial)
+    b = plot_underactuated_torques(short_fit, body, stride, tmp_path / "fig6.png")
     for path in (a, b):
         assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     with pytest.raises(InputError, match="folder"):
-        plot_angles(short_fit, body, stride, tmp_path / "missing" / "fig5.png", trial)
+        plot_underactuated_angles(
+            short_fit, body, stride, tmp_path / "missing" / "fig5.png", trial
+        )
 
 
 def test_a_given_contact_is_used_as_is(body, stride, trial, short_fit):
@@ -424,33 +438,27 @@ def test_simulate_errors_are_one_line(argv, code, message, capsys):
 
 
 def _problem(body, stride, trial, integrator="semi-implicit-euler"):
-    from humanbody.underactuated import fit as underactuated
-
-    config, contact, dt_s, integrator = underactuated._defaults(
-        body, stride, None, None, trial, None, 5e-4, integrator
-    )
-    return underactuated._make_problem(
-        body, stride, config, contact, None, dt_s, integrator, trial, (0.05, 2.0, 0.0)
+    contact = nominal_contact(body, stride, trial=trial)
+    return ShootingProblem(
+        body, stride, UnderactuatedConfig(), contact, trial, integrator=integrator
     )
 
 
 def test_batched_jacobian_equals_the_process_pool_one(body, stride, trial):
-    from humanbody.underactuated import fit as underactuated
+    from humanbody.underactuated.fit import _initial_params
 
     problem = _problem(body, stride, trial)
     assert problem.batch_supported()
-    x = problem.vector_from(underactuated._initial_params(problem, trial, stride)) / problem.scale
+    x = problem.vector_from(_initial_params(problem)) / problem.scale
     free, upper = np.arange(x.size), problem.upper / problem.scale
     steps = 200  # 0.1 s: a few samples of Winter's, the stance foot loaded throughout
-    evaluator = underactuated._Evaluator(problem, 2)
-    try:
+    with JacobianEvaluator(problem, 2) as evaluator:
         assert evaluator.batched and evaluator.pool is None
         batched = evaluator.jacobian(x, free, upper, steps)
         evaluator.batched = False
-        evaluator._start_pool()
+        evaluator.start_pool()
         pooled = evaluator.jacobian(x, free, upper, steps)
-    finally:
-        evaluator.close()
+    assert evaluator.pool is None  # closed on leaving
     assert batched.shape == pooled.shape and np.abs(pooled).max() > 1.0
     # The batch's trajectories equal simulate's to rounding (~1e-12 here: contact forces
     # enter as Jᵀf instead of fext); over the forward-difference step 1e-2 that is
@@ -459,15 +467,36 @@ def test_batched_jacobian_equals_the_process_pool_one(body, stride, trial):
 
 
 def test_rk4_fit_falls_back_on_the_process_pool(body, stride, trial):
-    from humanbody.underactuated import fit as underactuated
-
     problem = _problem(body, stride, trial, "rk4")
     assert not problem.batch_supported()
-    evaluator = underactuated._Evaluator(problem, 2)
-    try:
+    with JacobianEvaluator(problem, 2) as evaluator:
         assert not evaluator.batched and evaluator.pool is not None
-    finally:
-        evaluator.close()
+
+
+def test_the_parsers_choices_are_the_pipelines():
+    # Repeated in the CLI so that building the parser imports no dynamics.
+    from humanbody.pipeline import simulate as pipeline
+
+    choices = {a.dest: a.choices for a in _simulate_parser()._actions if a.choices}
+    assert tuple(choices["contact"]) == pipeline.CONTACTS
+    assert tuple(choices["bsip"]) == pipeline.BSIPS
+    assert tuple(choices["integrator"]) == cli_simulate.INTEGRATORS
+
+
+def _simulate_parser():
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    cli_simulate.add_arguments(parser)
+    return parser
+
+
+def test_the_parsers_defaults_are_the_options_defaults():
+    # `humanbody simulate` with no flag is SimulateOptions() (for the demo and the batch).
+    from humanbody.pipeline.simulate import SimulateOptions
+
+    options = cli_simulate.build_simulate_options(_simulate_parser().parse_args([]))
+    assert options == SimulateOptions()
 
 
 def test_stride_json_names_joints_by_side(capsys):

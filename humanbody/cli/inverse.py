@@ -465,7 +465,7 @@ def _run_trial_inverse(args: argparse.Namespace) -> int:
     if args.sto is not None:
         write_moments_sto(args.sto, run.result, overwrite=args.force)
     if folder is not None:
-        from ..compare import plot_trial_moments
+        from ..plots import plot_trial_moments
 
         plot_trial_moments(run.result, trial, folder / "inverse_trial_moments.png")
     _print(
@@ -514,8 +514,8 @@ def _run_trial_tune(args: argparse.Namespace) -> int:
 
 def run_tune(args: argparse.Namespace) -> int:
     """Run ``humanbody tune``; returns the exit code."""
-    from ..compare import plot_ground_reactions, plot_tradeoff
     from ..dynamics.tuning import fit_contact, fit_tradeoff
+    from ..plots import plot_ground_reactions, plot_tradeoff
 
     if args.bsip == "model" and args.opensim_setup is None:
         raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
@@ -567,12 +567,13 @@ def run_tune(args: argparse.Namespace) -> int:
 
 def run_inverse(args: argparse.Namespace) -> int:
     """Run ``humanbody inverse``; returns the exit code."""
-    from ..compare import compute_metrics, plot_ground_reactions, plot_joint_torques
+    from ..compare import compute_metrics
     from ..dynamics.inverse import inverse_dynamics
     from ..dynamics.tuning import fit_contact
     from ..io.winter import load_winter_trial
     from ..model.load import load_model
     from ..model.subjects import winter_subject
+    from ..plots import plot_ground_reactions, plot_joint_torques
     from ..trial.trajectory import winter_stride_trajectory
 
     if args.bsip == "model" and args.opensim_setup is None:

@@ -427,7 +427,8 @@ def simulate_document(spec: TrialSpec, *, workers: int = 1) -> dict:
         InputError: The row changes the subject other than by ``bsip`` (the command loads
             the trial from its setup as it is).
     """
-    from ..cli.simulate import compute_simulation
+    from ..cli.simulate import build_simulate_options
+    from ..pipeline.simulate import run_simulation
 
     changed = sorted(set(spec.subject) - {"bsip"})
     if changed:
@@ -440,7 +441,7 @@ def simulate_document(spec: TrialSpec, *, workers: int = 1) -> dict:
         argv += ["--opensim-setup", spec.setup]
     if "bsip" in spec.subject:
         argv += ["--bsip", str(spec.subject["bsip"])]
-    return compute_simulation(_command_args("simulate", argv)).document
+    return run_simulation(build_simulate_options(_command_args("simulate", argv))).document
 
 
 def _cycle_window(trial) -> tuple[str, float, float] | None:

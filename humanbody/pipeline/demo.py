@@ -154,6 +154,7 @@ def _build(out: Path, progress: _Progress) -> tuple[dict, dict]:
     from ..model.urdf import write_urdf
     from ..replay.scene import replay_from_simulation, write_replay_html
     from ..report.demo import build_demo_report
+    from .simulate import run_simulation
 
     plots = out / "plots"
     plots.mkdir()
@@ -174,7 +175,7 @@ def _build(out: Path, progress: _Progress) -> tuple[dict, dict]:
     parser = argparse.ArgumentParser()
     cli_simulate.add_arguments(parser)
     args = parser.parse_args(["--json", "--plots", str(plots)])
-    computed = cli_simulate.compute_simulation(args, progress=progress.bar("fit"))
+    computed = run_simulation(cli_simulate.build_simulate_options(args), progress.bar("fit"))
     simulate = dict(computed.document)
     simulate["plots"] = [Path(p).relative_to(out).as_posix() for p in simulate["plots"]]
     _write_json(out / "simulate.json", simulate)

@@ -71,11 +71,11 @@ def run_trial_demo(
         ``{"inverse": ..., "tune": ...}``, the JSON documents written.
     """
     from ..cli.inverse import _params_of, _trial_summary
-    from ..compare import plot_trial_moments, plot_trial_reactions
     from ..io.opensim_trial import load_opensim_trial
     from ..io.staging import staged_folder, write_text_atomic
     from ..io.tables import write_inverse_csv
     from ..model.urdf import write_urdf
+    from ..plots import plot_trial_moments, plot_trial_reactions
     from ..replay.scene import replay_from_inverse, write_replay_html
     from ..report.trial_demo import build_trial_report
     from .trial import (

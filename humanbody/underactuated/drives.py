@@ -1,0 +1,207 @@
+"""The joint torques of the underactuated model: step levels, springs and the trunk PD.
+
+One torque law, τ = spring(q, v) + step(t) + trunk PD(t, q, v)·gate(t), written in two forms
+for the two integrators of a rollout: per joint, as the
+[`JointDrive`][humanbody.dynamics.forward.JointDrive] mapping
+[`simulate`][humanbody.dynamics.forward.simulate] takes
+([`build_joint_drives`][humanbody.underactuated.drives.build_joint_drives]), and vectorised over
+a batch of parameter sets for [`simulate_batch`][humanbody.dynamics.batch.simulate_batch]
+([`build_batch_torques`][humanbody.underactuated.drives.build_batch_torques]).
+``tests/test_underactuated.py`` checks that both give the same Jacobian.
+
+Example:
+    >>> table = UniformTable(np.array([0.0, 1.0]), np.array([0.0, 2.0]), step_s=0.25)
+    >>> table(0.5), table(2.0)
+    (1.0, 2.0)
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from ..dynamics.forward import JointDrive, StepTorque
+from .config import SIDES, TrunkPD, UnderactuatedParams
+
+__all__ = [
+    "TrunkTracking",
+    "UniformTable",
+    "build_batch_torques",
+    "build_joint_drives",
+    "trunk_pd_hips",
+]
+
+
+class UniformTable:
+    """A signal sampled on a uniform time grid, read by linear interpolation (a hot loop:
+    cheaper than ``np.interp`` on scalars), held at its ends.
+
+    Args:
+        time_s: Sample times [s], increasing, (n,).
+        values: Values at those times, (n,).
+        step_s: Grid step [s].
+    """
+
+    def __init__(self, time_s: np.ndarray, values: np.ndarray, step_s: float = 1e-3):
+        grid = np.arange(time_s[0], time_s[-1] + step_s, step_s)
+        self.t0, self.step = float(grid[0]), step_s
+        self.values = np.interp(grid, time_s, values).tolist()
+        self.last = len(self.values) - 2
+
+    def __call__(self, t: float) -> float:
+        u = (t - self.t0) / self.step
+        i = min(max(int(u), 0), self.last)
+        frac = min(max(u - i, 0.0), 1.0)
+        return self.values[i] + frac * (self.values[i + 1] - self.values[i])
+
+
+class TrunkTracking:
+    """τ = step(t) − (−K_p·(φ − φ*(t)) − K_d·(φ̇ − φ̇*(t)))·gate(t) on a hip.
+
+    Args:
+        step: The hip's step torque ``(t, q, v) -> τ``, or ``None``.
+        kp: K_p [N·m/rad].
+        kd: K_d [N·m·s/rad].
+        target: φ*(t) [rad].
+        rate: φ̇*(t) [rad/s].
+        gate: The hip's share of the PD (0…1) over time, or ``None`` for all of it.
+    """
+
+    def __init__(self, step, kp, kd, target, rate, gate=None):
+        self.step, self.kp, self.kd = step, kp, kd
+        self.target, self.rate, self.gate = target, rate, gate
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> float:
+        pitch = math.atan2(q[3], q[2])
+        pd = self.kp * (pitch - self.target(t)) + self.kd * (v[2] - self.rate(t))
+        if self.gate is not None:
+            pd *= self.gate(t)
+        base = self.step(t, q, v) if self.step is not None else 0.0
+        return base + pd
+
+
+def trunk_pd_hips(
+    trunk_pd: TrunkPD | None, gates: Mapping[str, UniformTable]
+) -> dict[str, UniformTable | None]:
+    """The roles that carry the trunk PD, each with its gate (``None``: ungated). A stride's
+    ``"stance"`` PD is shared by both hips through their stance gates."""
+    if trunk_pd is None:
+        return {}
+    if trunk_pd.role == "stance":
+        return {f"{side}_hip": gates[f"{side}_hip"] for side in SIDES}
+    return {trunk_pd.role: None}
+
+
+def build_joint_drives(
+    roles: Sequence[str],
+    joint_names: Mapping[str, str],
+    params: UnderactuatedParams,
+    trunk_pd: TrunkPD | None,
+    hips: Mapping[str, UniformTable | None],
+    pitch: UniformTable,
+    rate: UniformTable,
+) -> dict[str, JointDrive]:
+    """The drives of one parameter set, by joint name, for
+    [`simulate`][humanbody.dynamics.forward.simulate].
+
+    Args:
+        roles: The roles in order.
+        joint_names: Role → the model's joint.
+        params: The parameters.
+        trunk_pd: The trunk PD, or ``None``.
+        hips: [`trunk_pd_hips`][humanbody.underactuated.drives.trunk_pd_hips].
+        pitch: The trunk's reference pitch over simulation time [rad].
+        rate: Its rate [rad/s].
+    """
+    drives = {}
+    for role in roles:
+        step = None
+        if role in params.levels_Nm:
+            step = StepTorque(params.switch_times_s[role], params.levels_Nm[role])
+        actuation = step
+        if role in hips:
+            actuation = TrunkTracking(
+                step,
+                trunk_pd.stiffness_Nm_per_rad,
+                trunk_pd.damping_Nms_per_rad,
+                pitch,
+                rate,
+                hips[role],
+            )
+        drives[joint_names[role]] = JointDrive(
+            passive=params.passive.get(role), actuation=actuation
+        )
+    return drives
+
+
+def build_batch_torques(
+    roles: Sequence[str],
+    iq: Sequence[int],
+    iv: Sequence[int],
+    nv: int,
+    params: Sequence[UnderactuatedParams],
+    trunk_pd: TrunkPD | None,
+    hips: Mapping[str, UniformTable | None],
+    pitch: UniformTable,
+    rate: UniformTable,
+) -> Callable[[float, np.ndarray, np.ndarray], np.ndarray]:
+    """The torques of [`build_joint_drives`][humanbody.underactuated.drives.build_joint_drives]
+    for N parameter sets as one function ``(t, q (N, nq), v (N, nv)) -> (N, nv)``, term for
+    term in ``simulate``'s order (spring, then the step level plus the gated trunk PD).
+
+    Args:
+        roles: The roles in order.
+        iq: Each role's index in q.
+        iv: Each role's index in v.
+        nv: Size of v.
+        params: The N parameter sets (the same layout).
+        trunk_pd: The trunk PD, or ``None``.
+        hips: [`trunk_pd_hips`][humanbody.underactuated.drives.trunk_pd_hips].
+        pitch: The trunk's reference pitch over simulation time [rad].
+        rate: Its rate [rad/s].
+    """
+    terms = []
+    for k, role in enumerate(roles):
+        levels = times = spring = None
+        if role in params[0].levels_Nm:
+            times = params[0].switch_times_s[role]
+            levels = np.array([p.levels_Nm[role] for p in params])
+        if role in params[0].passive:
+            springs = [p.passive[role] for p in params]
+            spring = (
+                np.array([-s.stiffness_Nm_per_rad for s in springs]),
+                np.array([s.damping_Nms_per_rad for s in springs]),
+                np.array([s.rest_angle_rad for s in springs]),
+            )
+        terms.append((iq[k], iv[k], times, levels, spring, role in hips))
+    n = len(params)
+    kp = trunk_pd.stiffness_Nm_per_rad if trunk_pd is not None else 0.0
+    kd = trunk_pd.damping_Nms_per_rad if trunk_pd is not None else 0.0
+    gates = {iv[roles.index(r)]: g for r, g in hips.items() if r in roles}
+
+    def torques(t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        tau = np.zeros((n, nv))
+        if gates:
+            pitch_error = np.arctan2(q[:, 3], q[:, 2]) - pitch(t)
+            rate_error = v[:, 2] - rate(t)
+        for iq_k, iv_k, times, levels, spring, tracked in terms:
+            actuation = None
+            if levels is not None:
+                i = bisect.bisect_right(times, t) - 1
+                actuation = levels[:, i] if i >= 0 else 0.0
+            if tracked:
+                feedback = kp * pitch_error + kd * rate_error
+                if gates[iv_k] is not None:
+                    feedback *= gates[iv_k](t)
+                actuation = feedback if actuation is None else actuation + feedback
+            if spring is not None:
+                minus_k, damping, rest = spring
+                tau[:, iv_k] = minus_k * (q[:, iq_k] - rest) - damping * v[:, iv_k]
+            if actuation is not None:
+                tau[:, iv_k] += actuation
+        return tau
+
+    return torques

@@ -1,0 +1,155 @@
+"""Residuals and finite-difference Jacobians of a shooting problem, batched or on a process pool.
+
+The Jacobian's columns (one rollout per parameter) are one
+[`simulate_batch`][humanbody.dynamics.batch.simulate_batch] call where the problem allows it
+(semi-implicit Euler on a planar body); otherwise, and for a batch with a diverged rollout, one
+[`simulate`][humanbody.dynamics.forward.simulate] each, on a pool of forked processes that each
+hold the problem. Both give the same columns to rounding.
+
+Example:
+    >>> from humanbody.model.load import load_model
+    >>> from humanbody.model.subjects import winter_subject
+    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import load_winter_trial
+    >>> from humanbody.underactuated import ShootingProblem, UnderactuatedConfig, nominal_contact
+    >>> body = load_model(winter_subject())
+    >>> stride = winter_stride_trajectory(body)
+    >>> trial = load_winter_trial(body)
+    >>> contact = nominal_contact(body, stride, trial=trial)
+    >>> problem = ShootingProblem(body, stride, UnderactuatedConfig(), contact, trial)
+    >>> with JacobianEvaluator(problem, n_workers=1) as evaluator:
+    ...     x = np.zeros(len(problem.slots))
+    ...     jacobian = evaluator.jacobian(x, np.arange(3), problem.upper / problem.scale, 40)
+    >>> evaluator.batched, jacobian.shape, evaluator.n_evaluations
+    (True, (42, 3), 4)
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+
+import numpy as np
+
+from ..exceptions import SimulationError
+from .shooting import FAILED_RESIDUAL, ShootingProblem
+
+__all__ = ["FD_STEP", "JacobianEvaluator"]
+
+FD_STEP = 1.0e-2
+"""Forward-difference step in the scaled variables: 0.1 N·m, 1 N·m/rad, 0.01 N·m·s/rad, 1 mrad."""
+
+# Each worker process of the Jacobian pool holds one problem, inherited by fork.
+_WORKER: dict = {}
+
+
+def _worker_init(problem: ShootingProblem) -> None:
+    _WORKER["problem"] = problem
+
+
+def _worker_residual(task: tuple[np.ndarray, int | None]) -> np.ndarray:
+    return _WORKER["problem"].residual(*task)
+
+
+class JacobianEvaluator:
+    """Residuals and forward-difference Jacobians of a
+    [`ShootingProblem`][humanbody.underactuated.shooting.ShootingProblem].
+
+    The Jacobian's columns are one batch of rollouts (``problem.residuals_batch``,
+    ``n_workers`` ABA threads) when the problem allows it, else one rollout each on a pool of
+    ``n_workers`` processes, started at construction (``n_workers`` 1: in this process). A
+    context manager: leaving it closes the pool.
+
+    Args:
+        problem: The problem.
+        n_workers: Threads of the batch, or processes of the pool, >= 1.
+
+    Attributes:
+        batched: Whether the Jacobian's columns run as one batch.
+        pool: The process pool, or ``None``.
+        n_evaluations: Rollouts so far (residuals and Jacobian columns).
+    """
+
+    def __init__(self, problem: ShootingProblem, n_workers: int):
+        self.problem = problem
+        self.n_workers = n_workers
+        self.pool = None
+        self.n_evaluations = 0
+        self._last: tuple[bytes, np.ndarray] | None = None
+        self.batched = problem.batch_supported()
+        if not self.batched:
+            self.start_pool()
+
+    def __enter__(self) -> JacobianEvaluator:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def start_pool(self) -> None:
+        """Start the process pool (with more than one worker, where ``fork`` exists)."""
+        if self.n_workers > 1 and "fork" in multiprocessing.get_all_start_methods():
+            context = multiprocessing.get_context("fork")
+            self.pool = context.Pool(
+                self.n_workers, initializer=_worker_init, initargs=(self.problem,)
+            )
+
+    def close(self) -> None:
+        """Stop the process pool, if any."""
+        if self.pool is not None:
+            self.pool.terminate()
+            self.pool.join()
+            self.pool = None
+
+    def _map(self, tasks: list[tuple[np.ndarray, int | None]]) -> list[np.ndarray]:
+        self.n_evaluations += len(tasks)
+        if self.pool is None or len(tasks) == 1:
+            return [self.problem.residual(*task) for task in tasks]
+        return self.pool.map(_worker_residual, tasks, chunksize=max(1, len(tasks) // 8))
+
+    def _columns(self, tasks: list[tuple[np.ndarray, int | None]]) -> list[np.ndarray]:
+        """Residuals of the Jacobian's perturbed vectors (all on one horizon)."""
+        if self.batched and len(tasks) > 1:
+            try:
+                columns = self.problem.residuals_batch(
+                    [x for x, _ in tasks], tasks[0][1], self.n_workers
+                )
+            except SimulationError:
+                # Some perturbed rollout diverged: evaluate them one by one here, each
+                # failure becoming its own penalty column. Not in a forked pool: this
+                # process runs threads (Pinocchio's pool, Numba), and a fork taken while one
+                # of them holds a lock can hang the child.
+                self.n_evaluations += len(tasks)
+                return [self.problem.residual(*task) for task in tasks]
+            self.n_evaluations += len(tasks)
+            return columns
+        return self._map(tasks)
+
+    def residual(self, x: np.ndarray, steps: int | None = None) -> np.ndarray:
+        """The residuals of the scaled vector ``x`` over ``steps`` steps (the last one
+        cached)."""
+        key = np.asarray(x, dtype=float).tobytes() + repr(steps).encode()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        f = self._map([(np.array(x, dtype=float), steps)])[0]
+        self._last = (key, f)
+        return f
+
+    def jacobian(
+        self, x: np.ndarray, free: np.ndarray, upper: np.ndarray, steps: int | None = None
+    ) -> np.ndarray:
+        """Forward differences in the ``free`` entries of the full scaled vector ``x``
+        (backward where the step would cross the scaled upper bound ``upper``); a column whose
+        rollout diverged is zero."""
+        f0 = self.residual(x, steps)
+        signs = np.where(x[free] + FD_STEP <= upper[free], 1.0, -1.0)
+        tasks = []
+        for j, sign in zip(free, signs, strict=True):
+            xj = np.array(x, dtype=float)
+            xj[j] += sign * FD_STEP
+            tasks.append((xj, steps))
+        columns = self._columns(tasks)
+        jac = np.empty((f0.size, free.size))
+        for k, (fj, sign) in enumerate(zip(columns, signs, strict=True)):
+            failed = np.all(fj == FAILED_RESIDUAL)
+            jac[:, k] = 0.0 if failed else (fj - f0) / (sign * FD_STEP)
+        return jac

@@ -1,0 +1,466 @@
+"""The shooting problem of the underactuated model: parameters → rollout → residuals.
+
+A [`ShootingProblem`][humanbody.underactuated.shooting.ShootingProblem] holds one configuration
+on one reference motion: the initial state, the contact body, the targets at the reference's
+samples inside the interval, and the layout of the parameter vector (step levels, then each
+spring's k, d, θ₀, with bounds and a scale). Its residuals are
+
+    r = [θ − θ_ref, w_t·(φ − φ_ref), w_v·(θ̇ − θ̇_ref), w_v·w_t·(φ̇ − φ̇_ref), w_h·(y − y_ref)]
+
+over the joint angles θ, the trunk pitch φ and (optionally) the pelvis height y, with the
+weights of [`ResidualWeights`][humanbody.underactuated.shooting.ResidualWeights]. The fit
+([`fit_underactuated`][humanbody.underactuated.fit.fit_underactuated]) minimises them; the
+metrics ([`compute_tracking_metrics`][humanbody.underactuated.metrics.compute_tracking_metrics])
+read the same samples.
+
+Example:
+    >>> from humanbody.model.load import load_model
+    >>> from humanbody.model.subjects import winter_subject
+    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import load_winter_trial
+    >>> from humanbody.underactuated import UnderactuatedConfig, nominal_contact
+    >>> body = load_model(winter_subject())
+    >>> stride = winter_stride_trajectory(body)
+    >>> trial = load_winter_trial(body)
+    >>> contact = nominal_contact(body, stride, trial=trial)
+    >>> problem = ShootingProblem(body, stride, UnderactuatedConfig(), contact, trial)
+    >>> problem.steps, problem.samples.size, len(problem.slots)
+    (751, 26, 38)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from .._validate import nonnegative_float, one_of, positive_float
+from ..contact.law import ContactParams
+from ..dynamics.batch import compute_batch_dynamics, simulate_batch
+from ..dynamics.forward import INTEGRATORS, PassiveJoint, SimulationResult, simulate
+from ..exceptions import InputError, SimulationError
+from ..model.load import BodyModel
+from ..trial.trajectory import Trajectory
+from ..trial.types import Trial
+from .config import StepActuated, UnderactuatedConfig, UnderactuatedParams
+from .contact import build_contact_body, sole_offsets_array
+from .drives import UniformTable, build_batch_torques, build_joint_drives, trunk_pd_hips
+from .reference import compute_pelvis_pitch_rad, state_at_cycle, trial_vertical_loads_N
+
+__all__ = ["FAILED_RESIDUAL", "PARAMETER_SCALE", "ResidualWeights", "ShootingProblem"]
+
+PARAMETER_SCALE = MappingProxyType(
+    {"level": 10.0, "stiffness": 100.0, "damping": 1.0, "rest": 0.1}
+)
+"""One unit of the search variable per kind of parameter, in its own unit (N·m, N·m/rad,
+N·m·s/rad, rad)."""
+FAILED_RESIDUAL = 10.0
+"""Every residual of a diverged rollout [rad]: larger than any tracking error that matters."""
+
+
+@dataclass(frozen=True)
+class ResidualWeights:
+    """Weights of the residuals after the joint angles (which weigh 1).
+
+    Attributes:
+        velocity_weight_s: Of the angular velocities [s] (0.05 makes 1 rad/s weigh as
+            0.05 rad), >= 0.
+        trunk_weight: Of the trunk pitch and its rate, >= 0.
+        height_weight_per_m: Of the pelvis height [rad/m] (1 makes 1 cm weigh as 0.01 rad);
+            0 leaves it out.
+
+    Example:
+        >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
+        2.0
+    """
+
+    velocity_weight_s: float = 0.05
+    trunk_weight: float = 2.0
+    height_weight_per_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, unit in (
+            ("velocity_weight_s", "s"),
+            ("trunk_weight", ""),
+            ("height_weight_per_m", "rad/m"),
+        ):
+            object.__setattr__(self, name, nonnegative_float(name, getattr(self, name), unit))
+
+
+def _check_inputs(body, trajectory, config, contact) -> None:
+    if not isinstance(body, BodyModel):
+        raise InputError(f"body must be a humanbody BodyModel, got {type(body).__name__}")
+    if body.base != "planar":
+        raise InputError(f"body.base must be 'planar', got {body.base!r}")
+    if not isinstance(trajectory, Trajectory):
+        raise InputError(f"trajectory must be a Trajectory, got {type(trajectory).__name__}")
+    if trajectory.q.shape[1] != body.model.nq:
+        raise InputError("trajectory does not belong to this body (q has the wrong width)")
+    if not isinstance(config, UnderactuatedConfig):
+        raise InputError(f"config must be an UnderactuatedConfig, got {type(config).__name__}")
+    if not isinstance(contact, ContactParams):
+        raise InputError(f"contact must be a ContactParams, got {type(contact).__name__}")
+
+
+class ShootingProblem:
+    """The rollout and the residuals of one configuration on one reference motion.
+
+    Built once per fit; its state is read-only but for ``last_divergence``, and a process
+    pool shares it by fork.
+
+    Args:
+        body: The planar model.
+        trajectory: The reference motion (its ``cycle_pct`` places the interval).
+        config: The configuration.
+        contact: The contact constants.
+        trial: The trial of ``trajectory`` (its measured vertical reactions gate a stride's
+            trunk PD; the metrics read its reference moments).
+        sole_offsets_m: Sole point offsets [m]
+            ([`build_contact_body`][humanbody.underactuated.contact.build_contact_body]).
+        dt_s: Integration step [s].
+        integrator: ``"semi-implicit-euler"`` or ``"rk4"``.
+        weights: The residual weights.
+
+    Attributes:
+        sim_body: The body with the contact points of ``config.contact_sides``.
+        sole_offsets_m: The sole offsets [m], (4, 2).
+        t0_s: The trajectory's time at ``config.start_pct`` [s].
+        duration_s: The interval's duration [s].
+        steps: Integration steps over the interval.
+        q0: The initial configuration (the reference at ``start_pct``), (nq,).
+        v0: The initial velocity, (nv,).
+        samples: The trajectory's samples inside the interval, (m,).
+        roles: The configuration's roles in order.
+        joint_names: Role → the model's joint.
+        slots: The parameter vector's entries, ``(role, kind, index)`` with kind
+            ``"level"``, ``"stiffness"``, ``"damping"`` or ``"rest"``.
+        lower: Lower bounds of the parameters (physical units), (p,).
+        upper: Upper bounds, (p,).
+        scale: Physical value of one unit of the search variable, (p,).
+        switch_times: Actuated role → its level start times [s].
+        last_divergence: The message of the last rollout that diverged, or ``None``.
+    """
+
+    def __init__(
+        self,
+        body: BodyModel,
+        trajectory: Trajectory,
+        config: UnderactuatedConfig,
+        contact: ContactParams,
+        trial: Trial,
+        *,
+        sole_offsets_m: np.ndarray | None = None,
+        dt_s: float = 5e-4,
+        integrator: str = "semi-implicit-euler",
+        weights: ResidualWeights | None = None,
+    ):
+        _check_inputs(body, trajectory, config, contact)
+        self.dt_s = positive_float("dt_s", dt_s, "s")
+        self.integrator = one_of("integrator", integrator, INTEGRATORS)
+        self.weights = weights if weights is not None else ResidualWeights()
+        if not isinstance(self.weights, ResidualWeights):
+            raise InputError(f"weights must be ResidualWeights, got {type(weights).__name__}")
+        self.body, self.config, self.contact = body, config, contact
+        self.trajectory, self.trial = trajectory, trial
+        self.sole_offsets_m = sole_offsets_array(sole_offsets_m)
+        self.sim_body = build_contact_body(body, config.contact_sides, self.sole_offsets_m)
+        self.last_divergence: str | None = None
+        self._place_interval()
+        self._set_targets()
+        self._layout()
+
+    # --- set-up --------------------------------------------------------------------------
+
+    def _place_interval(self) -> None:
+        """The interval in time and steps, the samples inside it and where each falls
+        between two steps."""
+        config, trajectory, dt_s = self.config, self.trajectory, self.dt_s
+        pct = np.asarray(trajectory.cycle_pct, dtype=float)
+        if config.start_pct < pct[0] or config.end_pct > pct[-1]:
+            raise InputError(
+                f"the interval {config.start_pct:g}–{config.end_pct:g} % is outside the"
+                f" trajectory's {pct[0]:g}–{pct[-1]:g} %"
+            )
+        time_s = np.asarray(trajectory.time_s, dtype=float)
+        self.t0_s = float(np.interp(config.start_pct, pct, time_s))
+        self.duration_s = float(np.interp(config.end_pct, pct, time_s)) - self.t0_s
+        self.steps = max(1, math.ceil(self.duration_s / dt_s - 1e-9))
+        self.q0, self.v0 = state_at_cycle(self.body, trajectory, config.start_pct)
+        self.pct_per_s = (pct[-1] - pct[0]) / (time_s[-1] - time_s[0])
+        tol = 1e-9
+        self.samples = np.flatnonzero(
+            (pct >= config.start_pct - tol) & (pct <= config.end_pct + tol)
+        )
+        if self.samples.size < 3:
+            raise InputError(
+                f"the interval {config.start_pct:g}–{config.end_pct:g} % holds"
+                f" {self.samples.size} samples of the trajectory; it needs >= 3"
+            )
+        sample_t = time_s[self.samples] - self.t0_s
+        u = np.clip(sample_t / dt_s, 0.0, self.steps)
+        self.index = np.minimum(np.floor(u).astype(int), self.steps - 1)
+        self.frac = (u - self.index)[:, None]
+
+    def _set_targets(self) -> None:
+        """The reference at the samples and the trunk PD's reference over time."""
+        body, trajectory, config = self.body, self.trajectory, self.config
+        self.roles = config.roles
+        self.joint_names = {role: config.joint_name(role) for role in self.roles}
+        self.iq = [body.q_index(self.joint_names[r]) for r in self.roles]
+        self.iv = [body.v_index(self.joint_names[r]) for r in self.roles]
+        pitch = compute_pelvis_pitch_rad(trajectory)
+        self.target_q = trajectory.q[self.samples][:, self.iq]
+        self.target_v = trajectory.v[self.samples][:, self.iv]
+        self.target_pitch = pitch[self.samples]
+        self.target_rate = trajectory.v[self.samples, 2]
+        self.target_height = trajectory.q[self.samples, 1]
+        traj_t = np.asarray(trajectory.time_s, dtype=float) - self.t0_s
+        self.pitch_table = UniformTable(traj_t, pitch)
+        self.rate_table = UniformTable(traj_t, trajectory.v[:, 2])
+        self.gates = self._stance_gates(traj_t)
+        self.pd_hips = trunk_pd_hips(config.trunk_pd, self.gates)
+
+    def _stance_gates(self, traj_t: np.ndarray) -> dict[str, UniformTable]:
+        """For the stride PD on the stance hip: the share of each hip, from the trial's
+        measured vertical reactions (Winter's: the right foot, left = half a stride later),
+        0…1."""
+        pd = self.config.trunk_pd
+        if pd is None or pd.role != "stance":
+            return {}
+        pct, loads = trial_vertical_loads_N(self.trial)
+        right = np.clip(loads["right"], 0.0, None)
+        left = np.clip(loads["left"], 0.0, None)
+        total = np.maximum(right + left, 1e-9)
+        own = np.interp(self.trajectory.cycle_pct, pct, right / total)
+        return {
+            "right_hip": UniformTable(traj_t, own),
+            "left_hip": UniformTable(traj_t, 1.0 - own),
+        }
+
+    def _layout(self) -> None:
+        """Slots of the parameter vector: (role, kind, index) with bounds and scale."""
+        slots, lower, upper, scale = [], [], [], []
+        self.switch_times = {}
+        for role in self.roles:
+            spec = self.config.joints[role]
+            spring = spec.spring if isinstance(spec, StepActuated) else spec
+            if isinstance(spec, StepActuated):
+                n = spec.n_levels
+                self.switch_times[role] = tuple(np.linspace(0.0, self.duration_s, n + 1)[:-1])
+                for i in range(n):
+                    slots.append((role, "level", i))
+                    lower.append(-spec.max_torque_Nm)
+                    upper.append(spec.max_torque_Nm)
+                    scale.append(PARAMETER_SCALE["level"])
+            if spring is None:
+                continue
+            # Explicit damping is stable for h·d/I < 2: keep a factor 2 below.
+            max_damping = self.joint_inertia_kg_m2(role) / self.dt_s
+            for kind, lo, hi in (
+                ("stiffness", 0.0, spring.max_stiffness_Nm_per_rad),
+                ("damping", 0.0, max_damping),
+                ("rest", -math.radians(90.0), math.radians(90.0)),
+            ):
+                slots.append((role, kind, 0))
+                lower.append(lo)
+                upper.append(hi)
+                scale.append(PARAMETER_SCALE[kind])
+        self.slots = slots
+        self.lower, self.upper = np.array(lower), np.array(upper)
+        self.scale = np.array(scale)
+        self.passive_roles = tuple(dict.fromkeys(r for r, k, _ in slots if k != "level"))
+
+    def joint_inertia_kg_m2(self, role: str) -> float:
+        """Inertia about the joint axis (Z) of the segment a role's joint moves [kg·m²]."""
+        model = self.body.model
+        inertia = model.inertias[self.body.joint_id(self.joint_names[role])]
+        lever = inertia.lever
+        return float(inertia.inertia[2, 2] + inertia.mass * (lever[0] ** 2 + lever[1] ** 2))
+
+    # --- parameters <-> vector -----------------------------------------------------------
+
+    def params_from(self, x_phys: np.ndarray) -> UnderactuatedParams:
+        """The parameters of a vector in physical units (the slots' order)."""
+        levels: dict[str, list[float]] = {}
+        passive: dict[str, dict[str, float]] = {}
+        for (role, kind, _), value in zip(self.slots, x_phys.tolist(), strict=True):
+            if kind == "level":
+                levels.setdefault(role, []).append(value)
+            else:
+                passive.setdefault(role, {})[kind] = value
+        return UnderactuatedParams(
+            switch_times_s={r: self.switch_times[r] for r in levels},
+            levels_Nm={r: tuple(v) for r, v in levels.items()},
+            passive={
+                r: PassiveJoint(max(p["stiffness"], 0.0), max(p["damping"], 0.0), p["rest"])
+                for r, p in passive.items()
+            },
+        )
+
+    def vector_from(self, params: UnderactuatedParams) -> np.ndarray:
+        """The vector in physical units of parameters (the inverse of ``params_from``)."""
+        x = []
+        for role, kind, i in self.slots:
+            if kind == "level":
+                x.append(params.levels_Nm[role][i])
+            else:
+                spring = params.passive[role]
+                x.append(
+                    {
+                        "stiffness": spring.stiffness_Nm_per_rad,
+                        "damping": spring.damping_Nms_per_rad,
+                        "rest": spring.rest_angle_rad,
+                    }[kind]
+                )
+        return np.array(x, dtype=float)
+
+    def check_params(self, params: UnderactuatedParams) -> None:
+        """Raise `InputError` unless ``params`` has this configuration's levels and springs."""
+        if not isinstance(params, UnderactuatedParams):
+            raise InputError(f"params must be UnderactuatedParams, got {type(params).__name__}")
+        want_levels = {r: len(t) for r, t in self.switch_times.items()}
+        have_levels = {r: len(v) for r, v in params.levels_Nm.items()}
+        want_passive = set(self.passive_roles)
+        if have_levels != want_levels or set(params.passive) != want_passive:
+            raise InputError(
+                f"params do not fit the config: it needs levels {want_levels} and passive"
+                f" joints {sorted(want_passive)}, got levels {have_levels} and passive"
+                f" {sorted(params.passive)}"
+            )
+
+    # --- rollouts ------------------------------------------------------------------------
+
+    def drives(self, params: UnderactuatedParams) -> dict:
+        """The joint drives of ``params`` for [`simulate`][humanbody.dynamics.forward.simulate]."""
+        return build_joint_drives(
+            self.roles,
+            self.joint_names,
+            params,
+            self.config.trunk_pd,
+            self.pd_hips,
+            self.pitch_table,
+            self.rate_table,
+        )
+
+    def simulate(self, params: UnderactuatedParams, steps: int | None = None) -> SimulationResult:
+        """Roll the model out over the interval, or over its first ``steps`` steps."""
+        steps = self.steps if steps is None else steps
+        return simulate(
+            self.sim_body,
+            self.q0,
+            self.v0,
+            steps * self.dt_s,
+            self.dt_s,
+            contact=self.contact,
+            drives=self.drives(params),
+            integrator=self.integrator,
+        )
+
+    def rows_within(self, steps: int | None) -> np.ndarray:
+        """The samples a rollout of ``steps`` steps reaches (all for ``None``)."""
+        if steps is None or steps >= self.steps:
+            return np.arange(self.samples.size)
+        return np.flatnonzero(self.index < steps)
+
+    def at_samples(self, values: np.ndarray, rows: np.ndarray | None = None) -> np.ndarray:
+        """Linear interpolation of per-step records at the trajectory's samples."""
+        index, frac = self.index, self.frac
+        if rows is not None:
+            index, frac = index[rows], frac[rows]
+        low, high = values[index], values[index + 1]
+        return low + frac * (high - low)
+
+    def residual_of(self, result: SimulationResult, steps: int | None = None) -> np.ndarray:
+        """The residuals of a rollout (of ``steps`` steps, or the whole interval)."""
+        return self._residual_from(result.q, result.v, steps)
+
+    def _residual_from(self, q_steps: np.ndarray, v_steps: np.ndarray, steps: int | None):
+        rows = self.rows_within(steps)
+        q = self.at_samples(q_steps, rows)
+        v = self.at_samples(v_steps, rows)
+        pitch = np.arctan2(q[:, 3], q[:, 2])
+        w = self.weights
+        parts = [
+            (q[:, self.iq] - self.target_q[rows]).ravel(),
+            w.trunk_weight * (pitch - self.target_pitch[rows]),
+            w.velocity_weight_s * (v[:, self.iv] - self.target_v[rows]).ravel(),
+            w.velocity_weight_s * w.trunk_weight * (v[:, 2] - self.target_rate[rows]),
+        ]
+        if w.height_weight_per_m:
+            parts.append(w.height_weight_per_m * (q[:, 1] - self.target_height[rows]))
+        return np.concatenate(parts)
+
+    def n_residuals(self, steps: int | None = None) -> int:
+        """The number of residuals of a rollout of ``steps`` steps."""
+        per_sample = 2 * (len(self.roles) + 1) + (1 if self.weights.height_weight_per_m else 0)
+        return self.rows_within(steps).size * per_sample
+
+    def residual(self, x_scaled: np.ndarray, steps: int | None = None) -> np.ndarray:
+        """The residuals of a scaled parameter vector; ``FAILED_RESIDUAL`` everywhere when the
+        rollout diverges (its message kept in ``last_divergence``)."""
+        params = self.params_from(np.asarray(x_scaled) * self.scale)
+        try:
+            return self.residual_of(self.simulate(params, steps), steps)
+        except SimulationError as error:
+            # Kept for the fit's own error: the simulation's message says which joint ran
+            # away when, and which step size would do.
+            self.last_divergence = str(error)
+            return np.full(self.n_residuals(steps), FAILED_RESIDUAL)
+
+    # --- batched rollouts ----------------------------------------------------------------
+
+    def batch_supported(self) -> bool:
+        """Whether `residuals_batch` applies: semi-implicit Euler on a body that
+        [`compute_batch_dynamics`][humanbody.dynamics.batch.compute_batch_dynamics] accepts
+        (a planar tree)."""
+        if self.integrator != "semi-implicit-euler":
+            return False
+        try:
+            compute_batch_dynamics(
+                self.sim_body,
+                self.q0[None],
+                self.v0[None],
+                np.zeros((1, self.sim_body.model.nv)),
+                self.contact,
+            )
+        except InputError:
+            return False
+        return True
+
+    def residuals_batch(
+        self, x_scaled: Sequence[np.ndarray], steps: int | None = None, num_threads: int = 1
+    ) -> list[np.ndarray]:
+        """The residuals of N scaled parameter vectors from one
+        [`simulate_batch`][humanbody.dynamics.batch.simulate_batch] call.
+
+        Raises:
+            SimulationError: A rollout diverged (the batch stops there).
+        """
+        params = [self.params_from(np.asarray(x) * self.scale) for x in x_scaled]
+        steps = self.steps if steps is None else steps
+        n = len(params)
+        torques = build_batch_torques(
+            self.roles,
+            self.iq,
+            self.iv,
+            self.sim_body.model.nv,
+            params,
+            self.config.trunk_pd,
+            self.pd_hips,
+            self.pitch_table,
+            self.rate_table,
+        )
+        result = simulate_batch(
+            self.sim_body,
+            np.tile(self.q0, (n, 1)),
+            np.tile(self.v0, (n, 1)),
+            steps * self.dt_s,
+            self.dt_s,
+            contact=self.contact,
+            torques=torques,
+            num_threads=num_threads,
+        )
+        return [self._residual_from(result.q[i], result.v[i], steps) for i in range(n)]
