@@ -19,7 +19,7 @@ stance (the frames where Winter's force plate is loaded, 28–69) unless a key s
 package's one definition of the two statistics. Figures are in
 [`humanbody.plots`][humanbody.plots].
 
-Example:
+Examples:
     >>> round(rmse([1.0, 2.0, 3.0], [1.0, 2.0, 5.0]), 4)
     1.1547
     >>> round(pearson_r([1.0, 2.0, 3.0], [2.0, 4.0, 7.0]), 4)

@@ -4,7 +4,8 @@ The paper's figure 2 (ground reactions over the cycle, the phases shaded), the j
 against Winter's moments, a trial's moments and reactions over time, the trade-off of the contact
 tuning, and the paper's figures 5 and 6 for the underactuated model (angles and torques of a
 fit). Each ``plot_*`` function takes results and a path, writes the file atomically and returns
-the path. matplotlib is imported on the first figure, not with this module.
+the path. matplotlib is imported on the first figure, not with this module (so they have no
+running examples: that import alone takes about a second).
 """
 
 from __future__ import annotations
@@ -401,6 +402,57 @@ def _reference_curves(result: UnderactuatedResult, trajectory: Trajectory, margi
     return pct, keep
 
 
+def _plot_trunk_column(axes, result, body, trajectory, trial, label) -> None:
+    """Figure 5's last column: the trunk pitch, the pelvis height, the pitch rate and the
+    ground reaction (the measured one dashed)."""
+    sim, pct_sim = result.simulation, result.cycle_pct
+    pct, keep = _reference_curves(result, trajectory)
+    ref_pitch = np.degrees(compute_pelvis_pitch_rad(trajectory))
+    sim_pitch = np.degrees(np.arctan2(sim.q[:, 3], sim.q[:, 2]))
+    axis = axes[0]
+    axis.plot(pct[keep], ref_pitch[keep], "--", color="k", lw=1.2, label=label)
+    axis.plot(pct_sim, sim_pitch, color="tab:green", lw=1.8, label="simulation")
+    axis.set_title("trunk (pelvis) pitch", fontsize=9)
+    axis.set_ylabel("backward + [°]", fontsize=8)
+    axis.grid(alpha=0.3)
+    axis = axes[2]
+    axis.plot(pct[keep], trajectory.v[keep, 2], "--", color="k", lw=1.2)
+    axis.plot(pct_sim, sim.v[:, 2], color="tab:green", lw=1.8)
+    axis.set_title("trunk pitch rate", fontsize=9)
+    axis.set_ylabel("[rad/s]", fontsize=8)
+    axis.grid(alpha=0.3)
+    axis = axes[1]
+    ground = result.contact.ground_height_m
+    axis.plot(pct[keep], trajectory.q[keep, 1] - ground, "--", color="k", lw=1.2)
+    axis.plot(pct_sim, sim.q[:, 1] - ground, color="tab:green", lw=1.8)
+    axis.axhline(UPRIGHT_PELVIS_HEIGHT_M, color="tab:gray", lw=0.8, ls=":")
+    axis.set_title("pelvis height above the ground", fontsize=9)
+    axis.set_ylabel("[m]", fontsize=8)
+    axis.grid(alpha=0.3)
+    axis = axes[3]
+    weight = body.body_mass_kg * GRAVITY_M_S2
+    measured = trial_reactions_N(trial, trajectory)
+    for side in sim.contact_sides:
+        colour = "tab:red" if side == "right" else "tab:blue"
+        force = sim.foot_force_N(side)
+        if measured is not None:
+            axis.plot(pct[keep], measured[side][keep, 1] / weight, "--", color=colour, lw=1.0)
+            axis.plot(pct[keep], measured[side][keep, 0] / weight, "--", color=colour, lw=0.8)
+        axis.plot(pct_sim, force[:, 1] / weight, color=colour, lw=1.4, label=f"{side} vertical")
+        axis.plot(
+            pct_sim,
+            force[:, 0] / weight,
+            color=colour,
+            lw=1.0,
+            alpha=0.6,
+            label=f"{side} horizontal",
+        )
+    axis.set_title(f"ground reaction ({label} measured dashed)", fontsize=9)
+    axis.set_ylabel("[BW]", fontsize=8)
+    axis.legend(fontsize=7)
+    axis.grid(alpha=0.3)
+
+
 def plot_underactuated_angles(
     result: UnderactuatedResult,
     body: BodyModel,
@@ -462,50 +514,7 @@ def plot_underactuated_angles(
                 axis.set_title(f"{role.replace('_', ' ')} ({name}) {quantity}", fontsize=9)
                 axis.set_ylabel(f"{meaning} [{unit}]", fontsize=8)
                 axis.grid(alpha=0.3)
-    ref_pitch = np.degrees(compute_pelvis_pitch_rad(trajectory))
-    sim_pitch = np.degrees(np.arctan2(sim.q[:, 3], sim.q[:, 2]))
-    axis = axes[0, 3]
-    axis.plot(pct[keep], ref_pitch[keep], "--", color="k", lw=1.2, label=label)
-    axis.plot(pct_sim, sim_pitch, color="tab:green", lw=1.8, label="simulation")
-    axis.set_title("trunk (pelvis) pitch", fontsize=9)
-    axis.set_ylabel("backward + [°]", fontsize=8)
-    axis.grid(alpha=0.3)
-    axis = axes[2, 3]
-    axis.plot(pct[keep], trajectory.v[keep, 2], "--", color="k", lw=1.2)
-    axis.plot(pct_sim, sim.v[:, 2], color="tab:green", lw=1.8)
-    axis.set_title("trunk pitch rate", fontsize=9)
-    axis.set_ylabel("[rad/s]", fontsize=8)
-    axis.grid(alpha=0.3)
-    axis = axes[1, 3]
-    ground = result.contact.ground_height_m
-    axis.plot(pct[keep], trajectory.q[keep, 1] - ground, "--", color="k", lw=1.2)
-    axis.plot(pct_sim, sim.q[:, 1] - ground, color="tab:green", lw=1.8)
-    axis.axhline(UPRIGHT_PELVIS_HEIGHT_M, color="tab:gray", lw=0.8, ls=":")
-    axis.set_title("pelvis height above the ground", fontsize=9)
-    axis.set_ylabel("[m]", fontsize=8)
-    axis.grid(alpha=0.3)
-    axis = axes[3, 3]
-    weight = body.body_mass_kg * GRAVITY_M_S2
-    measured = trial_reactions_N(trial, trajectory)
-    for side in sim.contact_sides:
-        colour = "tab:red" if side == "right" else "tab:blue"
-        force = sim.foot_force_N(side)
-        if measured is not None:
-            axis.plot(pct[keep], measured[side][keep, 1] / weight, "--", color=colour, lw=1.0)
-            axis.plot(pct[keep], measured[side][keep, 0] / weight, "--", color=colour, lw=0.8)
-        axis.plot(pct_sim, force[:, 1] / weight, color=colour, lw=1.4, label=f"{side} vertical")
-        axis.plot(
-            pct_sim,
-            force[:, 0] / weight,
-            color=colour,
-            lw=1.0,
-            alpha=0.6,
-            label=f"{side} horizontal",
-        )
-    axis.set_title(f"ground reaction ({label} measured dashed)", fontsize=9)
-    axis.set_ylabel("[BW]", fontsize=8)
-    axis.legend(fontsize=7)
-    axis.grid(alpha=0.3)
+    _plot_trunk_column(axes[:, 3], result, body, trajectory, trial, label)
     for axis in axes[-1]:
         axis.set_xlabel("gait cycle [%]", fontsize=8)
     axes[0, 0].legend(fontsize=7)

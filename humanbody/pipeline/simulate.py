@@ -9,7 +9,7 @@ configuration and the contact, runs
 [`fit_underactuated`][humanbody.underactuated.fit.fit_underactuated] and writes the figures and
 the CSV asked for.
 
-Example:
+Examples:
     >>> options = SimulateOptions(contact="nominal", n_starts=1, max_iterations=1, n_workers=1)
     >>> run = run_simulation(options)
     >>> sorted(run.document)
@@ -84,7 +84,7 @@ class SimulateOptions:
         csv_path: A file for the simulated motion (per-sample table), or ``None``.
         force: Replace an existing ``csv_path``.
 
-    Example:
+    Examples:
         >>> SimulateOptions(stride=True).stride, SimulateOptions().dt_s
         (True, 0.0005)
         >>> SimulateOptions(bsip="model")

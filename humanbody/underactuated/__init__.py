@@ -14,7 +14,7 @@ single support), ``contact`` (feet, sole offsets, nominal ground), ``drives`` (t
 ``metrics``, ``result`` and ``fit``. Figures are in [`humanbody.plots`][humanbody.plots];
 measured results in ``docs/forward.md``.
 
-Example:
+Examples:
     >>> from humanbody.underactuated import UnderactuatedConfig
     >>> sorted(UnderactuatedConfig().joints)[:3]
     ['stance_ankle', 'stance_hip', 'stance_knee']

@@ -8,7 +8,7 @@ cycle. Joints are named by *role*: by the leg's phase in single support
 ([`ROLES`][humanbody.underactuated.config.ROLES]), by side over a stride
 ([`STRIDE_ROLES`][humanbody.underactuated.config.STRIDE_ROLES]).
 
-Example:
+Examples:
     >>> from humanbody.underactuated.config import StepActuated, UnderactuatedConfig
     >>> config = UnderactuatedConfig()
     >>> config.joint_name("stance_knee"), config.start_pct, config.end_pct
@@ -73,7 +73,7 @@ class PassiveElastic:
         rest_angle_rad: Start of θ₀ [rad], or ``None``.
         max_stiffness_Nm_per_rad: Bound on k in the fit [N·m/rad], > 0.
 
-    Example:
+    Examples:
         >>> PassiveElastic(stiffness_Nm_per_rad=200.0).max_stiffness_Nm_per_rad
         5000.0
     """
@@ -111,7 +111,7 @@ class StepActuated:
             k = 200 N·m/rad, critical damping 2·√(k·I) on the segment the joint moves and
             θ₀ = the reference's mean angle over the interval.
 
-    Example:
+    Examples:
         >>> StepActuated(n_levels=4, spring=PassiveElastic()).max_torque_Nm
         400.0
     """
@@ -143,7 +143,7 @@ class TrunkPD:
         role: The hip that carries it (``"stance_hip"``; in a stride config, ``"stance"``
             means the hip of whichever leg is in stance, both halves in double support).
 
-    Example:
+    Examples:
         >>> TrunkPD().stiffness_Nm_per_rad, TrunkPD().damping_Nms_per_rad
         (800.0, 80.0)
     """
@@ -196,7 +196,7 @@ class UnderactuatedConfig:
         contact_sides: Feet with ground contact; default the stance foot (single support) or
             both feet (a stride config).
 
-    Example:
+    Examples:
         >>> UnderactuatedConfig().contact_sides
         ('right',)
         >>> UnderactuatedConfig.pure().trunk_pd is None
@@ -315,7 +315,7 @@ class UnderactuatedParams:
         levels_Nm: Actuated role → its step levels [N·m].
         passive: Passive role → its spring-damper.
 
-    Example:
+    Examples:
         >>> params = UnderactuatedParams(
         ...     {"swing_knee": (0.0, 0.1)},
         ...     {"swing_knee": (5.0, -2.5)},

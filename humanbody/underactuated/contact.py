@@ -9,7 +9,7 @@ support) and moves them by the tuned sole offsets;
 stance foot carries the load the trial measured at the start, so that a simulation starts without
 a drop.
 
-Example:
+Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
     >>> from humanbody.trial.trajectory import winter_stride_trajectory

@@ -9,7 +9,7 @@ a batch of parameter sets for [`simulate_batch`][humanbody.dynamics.batch.simula
 ([`build_batch_torques`][humanbody.underactuated.drives.build_batch_torques]).
 ``tests/test_underactuated.py`` checks that both give the same Jacobian.
 
-Example:
+Examples:
     >>> table = UniformTable(np.array([0.0, 1.0]), np.array([0.0, 2.0]), step_s=0.25)
     >>> table(0.5), table(2.0)
     (1.0, 2.0)
@@ -70,7 +70,15 @@ class TrunkTracking:
         gate: The hip's share of the PD (0…1) over time, or ``None`` for all of it.
     """
 
-    def __init__(self, step, kp, kd, target, rate, gate=None):
+    def __init__(
+        self,
+        step: Callable[[float, np.ndarray, np.ndarray], float] | None,
+        kp: float,
+        kd: float,
+        target: UniformTable,
+        rate: UniformTable,
+        gate: UniformTable | None = None,
+    ):
         self.step, self.kp, self.kd = step, kp, kd
         self.target, self.rate, self.gate = target, rate, gate
 

@@ -6,7 +6,7 @@ The Jacobian's columns (one rollout per parameter) are one
 [`simulate`][humanbody.dynamics.forward.simulate] each, on a pool of forked processes that each
 hold the problem. Both give the same columns to rounding.
 
-Example:
+Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
     >>> from humanbody.trial.trajectory import winter_stride_trajectory
@@ -19,9 +19,9 @@ Example:
     >>> problem = ShootingProblem(body, stride, UnderactuatedConfig(), contact, trial)
     >>> with JacobianEvaluator(problem, n_workers=1) as evaluator:
     ...     x = np.zeros(len(problem.slots))
-    ...     jacobian = evaluator.jacobian(x, np.arange(3), problem.upper / problem.scale, 40)
+    ...     jacobian = evaluator.jacobian(x, np.arange(3), problem.upper / problem.scale, 200)
     >>> evaluator.batched, jacobian.shape, evaluator.n_evaluations
-    (True, (42, 3), 4)
+    (True, (98, 3), 4)
 """
 
 from __future__ import annotations

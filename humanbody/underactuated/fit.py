@@ -10,7 +10,7 @@ them. A stride is fitted over a growing horizon first (``docs/forward.md``). The
 [`evaluate_underactuated`][humanbody.underactuated.fit.evaluate_underactuated] simulates given
 parameters with the same options and computes the same metrics.
 
-Example:
+Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
     >>> from humanbody.trial.trajectory import winter_stride_trajectory
@@ -90,7 +90,7 @@ class FitOptions:
             final least-squares passes (``total`` = starts × ``max_iterations``, an upper
             bound: a start may converge sooner, and then counts as finished).
 
-    Example:
+    Examples:
         >>> FitOptions().n_starts, FitOptions().max_iterations, FitOptions().dt_s
         (3, 50, 0.0005)
         >>> FitOptions(n_starts=0)

@@ -5,7 +5,7 @@ Every function takes the [`Trial`][humanbody.trial.types.Trial] explicitly;
 [`resolve_trial`][humanbody.underactuated.reference.resolve_trial] turns ``None`` into Winter's
 stride ([`load_winter_trial`][humanbody.io.winter.load_winter_trial]), loaded only then.
 
-Example:
+Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
     >>> from humanbody.trial.trajectory import winter_stride_trajectory
@@ -13,7 +13,7 @@ Example:
     >>> stride = winter_stride_trajectory(body)
     >>> q, v = state_at_cycle(body, stride, 12.0)
     >>> q.shape, v.shape
-    ((13,), (12,))
+    ((10,), (9,))
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ weights of [`ResidualWeights`][humanbody.underactuated.shooting.ResidualWeights]
 metrics ([`compute_tracking_metrics`][humanbody.underactuated.metrics.compute_tracking_metrics])
 read the same samples.
 
-Example:
+Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
     >>> from humanbody.trial.trajectory import winter_stride_trajectory
@@ -72,7 +72,7 @@ class ResidualWeights:
         height_weight_per_m: Of the pelvis height [rad/m] (1 makes 1 cm weigh as 0.01 rad);
             0 leaves it out.
 
-    Example:
+    Examples:
         >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
         2.0
     """

@@ -5,7 +5,7 @@ support of one leg in a trial (the other foot's toe-off to its heel strike), pla
 stance leg's gait cycle and returns the trial and the configuration to fit
 (``humanbody simulate --opensim-setup``).
 
-Example:
+Examples:
     >>> from humanbody.io.winter import load_winter_trial
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
