@@ -121,7 +121,7 @@ def test_the_trial_fit_follows_the_trials_angles(trial_run, subject01):
             assert isinstance(metrics[f"{role}_{stat}"], float), (role, stat)
     # Measured with this budget (1 start, 4 evaluations, nominal contact): angle RMSE
     # 0.13-0.57° per joint, trunk 0.24° (docs/forward.md: 0.11-0.53° converged). The
-    # bounds are about three times that, far inside Winter's issue-4 targets (2.5-6°);
+    # bounds are about three times that, far inside the single-support targets (2.5-6°);
     # a wrong window or initial state gives errors of degrees to tens of degrees.
     bounds = {
         "stance_hip": 1.5,

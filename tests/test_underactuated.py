@@ -225,7 +225,7 @@ def test_contact_body_keeps_one_foot_and_moves_its_points(body):
 # --- the fit ---------------------------------------------------------------------------------
 
 
-def test_a_short_fit_meets_the_issues_targets(short_fit):
+def test_a_short_fit_meets_the_targets(short_fit):
     m = short_fit.metrics
     for role, bound in TARGET_ANGLE_RMSE_DEG.items():
         assert m[f"{role}_angle_rmse_deg"] <= bound, (role, m[f"{role}_angle_rmse_deg"])
