@@ -51,7 +51,14 @@ from ..underactuated import (
 )
 from ..underactuated.config import positive_int
 
-__all__ = ["CONTACTS", "STRIDE_FRICTION", "SimulateOptions", "SimulationRun", "run_simulation"]
+__all__ = [
+    "BSIPS",
+    "CONTACTS",
+    "STRIDE_FRICTION",
+    "SimulateOptions",
+    "SimulationRun",
+    "run_simulation",
+]
 
 CONTACTS = ("nominal", "fitted")
 """The contact choices: the nominal constants, or the contact tuned on the same walk."""
