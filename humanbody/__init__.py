@@ -16,17 +16,12 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:  # what static tools see; at run time the names load on first use
     from .compare import winter_reference
-    from .contact.law import ContactParams, compute_contact_forces
+    from .contact.forces import compute_contact_forces
+    from .contact.params import ContactParams
     from .dynamics.batch import simulate_batch
-    from .dynamics.forward import (
-        ConstantTorque,
-        PassiveJoint,
-        PDTorque,
-        SimulationResult,
-        StepTorque,
-        forward_dynamics,
-        simulate,
-    )
+    from .dynamics.drives import ConstantTorque, PassiveJoint, PDTorque, StepTorque
+    from .dynamics.forward import forward_dynamics, simulate
+    from .dynamics.results import SimulationResult
     from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
     from .dynamics.tuning import ContactFit, fit_contact
     from .exceptions import (
@@ -72,8 +67,8 @@ _EXPORTS = {
     "equivalent_ellipsoid": "model.anthropometry",
     "simulate_batch": "dynamics.batch",
     "winter_reference": "compare",
-    "ContactParams": "contact.law",
-    "compute_contact_forces": "contact.law",
+    "ContactParams": "contact.params",
+    "compute_contact_forces": "contact.forces",
     "DataError": "exceptions",
     "FitError": "exceptions",
     "HumanbodyError": "exceptions",
@@ -83,11 +78,11 @@ _EXPORTS = {
     "SimulationError": "exceptions",
     "ContactFit": "dynamics.tuning",
     "fit_contact": "dynamics.tuning",
-    "ConstantTorque": "dynamics.forward",
-    "PDTorque": "dynamics.forward",
-    "PassiveJoint": "dynamics.forward",
-    "SimulationResult": "dynamics.forward",
-    "StepTorque": "dynamics.forward",
+    "ConstantTorque": "dynamics.drives",
+    "PDTorque": "dynamics.drives",
+    "PassiveJoint": "dynamics.drives",
+    "SimulationResult": "dynamics.results",
+    "StepTorque": "dynamics.drives",
     "forward_dynamics": "dynamics.forward",
     "simulate": "dynamics.forward",
     "build_segment_frame": "model.frames",

@@ -95,7 +95,7 @@ def _full_disk_mock(monkeypatch, after_bytes: int = 100):
 def _params_file(folder: Path) -> Path:
     """A ``tune --json`` file, so that ``inverse --params`` needs no tuning."""
     from humanbody.cli.inverse import _params_of
-    from humanbody.contact.law import ContactParams
+    from humanbody.contact.params import ContactParams
 
     path = folder / "tune.json"
     contact = ContactParams(5.0e4, 5.0e4, 300.0, 300.0)

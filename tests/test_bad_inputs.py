@@ -10,8 +10,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from humanbody.contact.law import ContactParams
-from humanbody.dynamics.forward import PassiveJoint, StepTorque, simulate
+from humanbody.contact.params import ContactParams
+from humanbody.dynamics.drives import PassiveJoint, StepTorque
+from humanbody.dynamics.forward import simulate
 from humanbody.exceptions import DataError, HumanbodyError, InputError, ModelError
 from humanbody.model.anthropometry import FootGeometry, Subject
 from humanbody.model.frames import solve_wahba

@@ -11,28 +11,20 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody.contact.law import (
-    ContactParams,
-    ContactState,
-    point_forces_to_joint_forces,
-    step_contact_forces,
-)
-from humanbody.dynamics.batch import (
-    BatchContactState,
-    BatchResult,
-    compute_batch_dynamics,
-    simulate_batch,
-)
-from humanbody.dynamics.forward import (
+from humanbody.contact.forces import ContactState, step_contact_forces
+from humanbody.contact.joint_forces import point_forces_to_joint_forces
+from humanbody.contact.params import ContactParams
+from humanbody.dynamics.batch import BatchContactState, compute_batch_dynamics, simulate_batch
+from humanbody.dynamics.drives import (
     ConstantTorque,
     JointDrive,
     PassiveJoint,
     PDTorque,
-    SimulationResult,
     StepTorque,
     planar_root_pitch,
-    simulate,
 )
+from humanbody.dynamics.forward import simulate
+from humanbody.dynamics.results import BatchResult, SimulationResult
 from humanbody.exceptions import InputError, SimulationError
 from humanbody.model.load import BodyModel, load_model
 from humanbody.model.subjects import winter_subject

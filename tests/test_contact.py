@@ -8,14 +8,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody.contact.law import (
-    ContactParams,
-    ContactState,
-    compute_contact_forces,
-    contact_force_basis,
-    point_forces_to_joint_forces,
-    step_contact_forces,
-)
+from humanbody.contact.basis import contact_force_basis
+from humanbody.contact.forces import ContactState, compute_contact_forces, step_contact_forces
+from humanbody.contact.joint_forces import point_forces_to_joint_forces
+from humanbody.contact.params import ContactParams
 from humanbody.exceptions import InputError
 
 K_X, K_Y, D_X, D_Y = 3.0e4, 5.0e4, 300.0, 700.0

@@ -10,25 +10,20 @@ import pinocchio as pin
 import pytest
 import scipy.optimize
 
-from humanbody.contact.law import (
-    ContactParams,
-    ContactState,
-    point_forces_to_joint_forces,
-    step_contact_forces,
-)
-from humanbody.dynamics.forward import (
-    INTEGRATORS,
+from humanbody.contact.forces import ContactState, step_contact_forces
+from humanbody.contact.joint_forces import point_forces_to_joint_forces
+from humanbody.contact.params import ContactParams
+from humanbody.dynamics.contact_step import compute_contact_fext
+from humanbody.dynamics.drives import (
     ConstantTorque,
     JointDrive,
     PassiveJoint,
     PDTorque,
     StepTorque,
-    compute_contact_fext,
-    forward_dynamics,
     joint_signal,
     planar_root_pitch,
-    simulate,
 )
+from humanbody.dynamics.forward import INTEGRATORS, forward_dynamics, simulate
 from humanbody.exceptions import InputError, SimulationError
 from humanbody.model.load import GRAVITY_M_S2, BodyModel, load_model
 from humanbody.model.subjects import winter_subject
@@ -607,7 +602,7 @@ def test_stance_hip_pd_on_trunk_pitch_fits_the_drive_signature(winter):
 def test_power_law_contact_reaches_the_simulation():
     """A power-law vertical spring (n ≠ 1) is not silently run as the linear one: at a
     known depth the simulated contact force is K_y·δ₀·(δ/δ₀)^n, not K_y·δ."""
-    from humanbody.contact.law import ContactParams
+    from humanbody.contact.params import ContactParams
     from humanbody.model.load import load_model
     from humanbody.model.subjects import winter_subject
 

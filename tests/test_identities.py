@@ -14,7 +14,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from humanbody.contact.law import ContactParams, point_forces_to_joint_forces
+from humanbody.contact.joint_forces import point_forces_to_joint_forces
+from humanbody.contact.params import ContactParams
 from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
 from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.model.load import GRAVITY_M_S2, load_model

@@ -13,7 +13,8 @@ import pytest
 
 from humanbody.cli.inverse import CSV_COLUMNS, main
 from humanbody.compare import MOMENT_KEYS, compute_metrics, winter_reference
-from humanbody.contact.law import ContactParams, point_forces_to_joint_forces
+from humanbody.contact.joint_forces import point_forces_to_joint_forces
+from humanbody.contact.params import ContactParams
 from humanbody.dynamics.inverse import JOINT_NAMES
 from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
 from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics

@@ -1,4 +1,5 @@
-"""The compiled contact kernel against the per-point law, and its use by the simulation."""
+"""The compiled contact kernels against the independent reference law, and their use by the
+simulation."""
 
 from __future__ import annotations
 
@@ -8,10 +9,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from contact_reference import reference_step
 from humanbody.cli.bench import _scenario
-from humanbody.contact.law import ContactParams, ContactState, step_contact_forces
-from humanbody.dynamics import _kernels
-from humanbody.dynamics.forward import _FootArrays, simulate
+from humanbody.contact import kernels
+from humanbody.contact.forces import ContactState
+from humanbody.contact.params import ContactParams
+from humanbody.dynamics.contact_step import _FootArrays
+from humanbody.dynamics.forward import simulate
 
 
 def random_feet(rng, n_feet):
@@ -43,9 +47,9 @@ def points_of(poses, feet):
 
 @pytest.mark.parametrize("clamp", [True, False])
 @pytest.mark.parametrize("friction", [None, 0.4])
-def test_kernel_follows_the_per_point_law(clamp, friction):
+def test_planar_kernel_follows_the_reference_law(clamp, friction):
     """Over 300 random steps that take points in and out of contact, unloaded and
-    slipping, the kernel's forces and anchors are those of step_contact_forces at the
+    slipping, the kernel's forces and anchors are those of the reference law at the
     points its kinematics should give, and its wrenches are Rᵀ·ΣF and Σ(d × F) at the
     foot origin. Positions are formed in another order (o + R·r here): rounding of
     O(1e3) N forces from O(1e-16) m differences, far below 1e-9 N; moments of O(1e2) N·m,
@@ -55,7 +59,7 @@ def test_kernel_follows_the_per_point_law(clamp, friction):
     params = ContactParams(
         3e4, 5e4, 300.0, 700.0, clamp_adhesion=clamp, friction_coefficient=friction
     )
-    kernel = _kernels.planar_feet_contact()
+    kernel = kernels.planar_feet()
     offsets = np.array([p for points in feet for p in points])
     first_point = np.array([0, 4, 8])
     state, reference = ContactState.initial(8), ContactState.initial(8)
@@ -65,12 +69,17 @@ def test_kernel_follows_the_per_point_law(clamp, friction):
         placements, twists, poses = random_feet(rng, 2)
         position, velocity = points_of(poses, feet)
         anchors_before = reference.anchor_x_m.copy()
-        expected = step_contact_forces(position, velocity, params, reference)
+        expected = np.array(
+            reference_step(
+                np.hstack([position, velocity]).tolist(),
+                reference.anchor_x_m,
+                reference.in_contact,
+                params,
+            )
+        )
         kernel(
             placements, twists, offsets, first_point, state.anchor_x_m, state.in_contact,
-            wrenches, forces, params.K_x_N_per_m, params.K_y_N_per_m, params.D_x_Ns_per_m,
-            params.D_y_Ns_per_m, params.ground_height_m, clamp, friction is not None,
-            friction or 0.0,
+            wrenches, forces, kernels.law_constants(params),
         )  # fmt: skip
         np.testing.assert_allclose(forces, expected, rtol=0.0, atol=1e-9)
         np.testing.assert_array_equal(state.in_contact, reference.in_contact)
@@ -134,3 +143,72 @@ def test_simulation_reads_and_writes_pinocchio_memory_in_place(monkeypatch):
     assert aliased.contact_force_N[:, :, 1].max() > 100.0  # the feet did land
     np.testing.assert_array_equal(copied.q, aliased.q)
     np.testing.assert_array_equal(copied.contact_force_N, aliased.contact_force_N)
+
+
+def random_spatial_feet(rng, n_feet):
+    """Per foot: the kernel's oMi row (R column-major, origin) and local twist (l, ω), and
+    the rotation, origin and twist they stand for. Tilted in 3-D."""
+    placements, twists, poses = [], [], []
+    for _ in range(n_feet):
+        rotation = pin.exp3(rng.normal(0.0, 0.4, 3))
+        origin = np.array([rng.uniform(-0.05, 0.05), rng.uniform(-0.04, 0.06), rng.normal()])
+        twist = rng.normal(0.0, 0.5, 6)
+        placements.append([*rotation.ravel(order="F"), *origin])
+        twists.append(twist)
+        poses.append((rotation, origin, twist[:3], twist[3:]))
+    return np.array(placements), np.array(twists), poses
+
+
+@pytest.mark.parametrize("exponent", [1.0, 0.6])
+@pytest.mark.parametrize("friction", [None, 0.4])
+def test_spatial_kernel_follows_the_reference_law(friction, exponent):
+    """The 3-D kernel, points out of order (a permutation), over 300 random steps: the
+    reference law at p = o + R·r moving at R·(l + ω × r), and the joint-local wrench Rᵀ·ΣF,
+    Σ r × Rᵀf. Tolerances as in the planar test (rounding of O(1e3) N forces)."""
+    rng = np.random.default_rng(5)
+    feet = [rng.uniform(-0.05, 0.15, (3, 3)) for _ in range(2)]
+    params = ContactParams(
+        3e4, 5e4, 300.0, 700.0, friction_coefficient=friction, vertical_exponent=exponent
+    )
+    point_index = np.array([4, 0, 2, 1, 5, 3])
+    kernel = kernels.spatial_feet()
+    offsets = np.vstack(feet)
+    first_point = np.array([0, 3, 6])
+    state, reference = ContactState.initial(6), ContactState.initial(6)
+    wrenches, forces = np.zeros((2, 6)), np.zeros((6, 2))
+    touched = 0
+    for _ in range(300):
+        placements, twists, poses = random_spatial_feet(rng, 2)
+        points = [None] * 6
+        for k, ((rotation, origin, linear, angular), foot) in enumerate(
+            zip(poses, feet, strict=True)
+        ):
+            for m, r in enumerate(foot):
+                p = origin + rotation @ r
+                dp = rotation @ (linear + np.cross(angular, r))
+                points[point_index[3 * k + m]] = (p[0], p[1], dp[0], dp[1])
+        expected = np.array(
+            reference_step(points, reference.anchor_x_m, reference.in_contact, params)
+        )
+        kernel(
+            placements, twists, offsets, first_point, point_index, state.anchor_x_m,
+            state.in_contact, wrenches, forces, kernels.law_constants(params),
+        )  # fmt: skip
+        np.testing.assert_allclose(forces, expected, rtol=0.0, atol=1e-9)
+        np.testing.assert_array_equal(state.in_contact, reference.in_contact)
+        np.testing.assert_allclose(state.anchor_x_m, reference.anchor_x_m, rtol=0.0, atol=1e-12)
+        for k, (rotation, _, _, _) in enumerate(poses):
+            world = np.array([[*expected[i], 0.0] for i in point_index[3 * k : 3 * k + 3]])
+            local = world @ rotation  # rows Rᵀf
+            np.testing.assert_allclose(wrenches[k, :3], local.sum(axis=0), atol=1e-9)
+            moment = np.cross(feet[k], local).sum(axis=0)
+            np.testing.assert_allclose(wrenches[k, 3:], moment, atol=1e-9)
+        touched += int(reference.in_contact.sum())
+    assert 100 < touched < 1700  # points in and out of contact
+
+
+def test_the_law_hash_of_the_kernel_cache_is_current():
+    """The kernels are cached on disk only while the statement's source has the recorded
+    hash (Numba's cache does not see a callee's change): after editing
+    humanbody.contact.law.compute_point_force, put its new hash in contact/kernels.py."""
+    assert kernels._law_sha256() == kernels._LAW_SHA256, kernels._law_sha256()

@@ -11,8 +11,8 @@ import pinocchio as pin
 import pytest
 
 from humanbody.cli import simulate as cli_simulate
-from humanbody.contact.law import ContactParams
-from humanbody.dynamics.forward import PassiveJoint
+from humanbody.contact.params import ContactParams
+from humanbody.dynamics.drives import PassiveJoint
 from humanbody.exceptions import FitError, InputError
 from humanbody.io.winter import load_winter_trial
 from humanbody.model.load import load_model

@@ -138,8 +138,8 @@ def _scenario():
     import pinocchio as pin
     import scipy.optimize
 
-    from ..contact.law import ContactParams
-    from ..dynamics.forward import PassiveJoint
+    from ..contact.params import ContactParams
+    from ..dynamics.drives import PassiveJoint
     from ..model.load import load_model
     from ..model.subjects import winter_subject
 
@@ -478,7 +478,7 @@ def _mujoco_measurements(scenario: _Scenario, settings: _Settings, rows_of) -> d
 def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dict]:
     """(name → measure() of the inverse dynamics and the tuning, one-off timings [µs]).
 
-    The first tuning of a process also loads the compiled kernels (``humanbody.dynamics._kernels``)
+    The first tuning of a process also loads the compiled kernels (``humanbody.contact.kernels``)
     and warms numpy and scipy: it is reported apart, as ``contact_tuning_first_call``.
     """
     try:

@@ -278,7 +278,7 @@ def _read_params(path: str):
     """The contact and sole offsets of a ``tune --json`` file."""
     import numpy as np
 
-    from ..contact.law import DEFAULT_REFERENCE_DEPTH_M, ContactParams
+    from ..contact.params import ContactParams, DEFAULT_REFERENCE_DEPTH_M
     from ..model.urdf import CONTACT_POINT_NAMES
 
     try:

@@ -152,7 +152,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _contact(args, body, trajectory, trial, config, contact_source):
     """The contact constants and sole offsets; ``trial`` is the walk (Winter's stride for
     ``None``, whose tuning reads his tables)."""
-    from ..contact.law import ContactParams
+    from ..contact.params import ContactParams
     from ..underactuated.fit import nominal_contact
 
     # The stride: slipping anchors (μ), since a swing foot that grazes the ground must

@@ -24,10 +24,10 @@ How a step is computed, for the N states at once, every state quantity a (k, N) 
   origin (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, §2.9: a joint's
   generalized force is the wrench transmitted across it projected on its motion).
 * **Kinematics, contact law and Jᵀf compiled**, one pass over the rollouts
-  (`humanbody.dynamics._kernels.planar_tree_contact`): per rollout the joints' world poses
-  and velocities down the tree, the sole points', the law of
-  [`step_contact_forces`][humanbody.contact.law.step_contact_forces] and the sums up
-  the chains. Measured per
+  ([`contact.kernels`][humanbody.contact.kernels]' `planar_tree`): per rollout the joints'
+  world poses and velocities down the tree, the sole points', the contact law
+  ([`compute_point_force`][humanbody.contact.law.compute_point_force]) and the sums up the
+  chains. Measured per
   state at N = 256 on the benchmark machine (``docs/performance.md``): ABA ≈ 1.7 µs,
   this pass ≈ 0.16 µs, where the same steps as ≈ 60 numpy calls on (k, N) rows cost
   ≈ 0.8 µs and per-state ``computeJointJacobians`` with 8 ``getFrameJacobian`` ≈ 15 µs.
@@ -37,10 +37,10 @@ How a step is computed, for the N states at once, every state quantity a (k, N) 
   (`humanbody.dynamics._kernels.semi_implicit_euler`) with the divergence check.
 
 Drives are those of [`simulate`][humanbody.dynamics.forward.simulate] and apply to every rollout:
-passive joints, [`ConstantTorque`][humanbody.dynamics.forward.ConstantTorque] and
-[`StepTorque`][humanbody.dynamics.forward.StepTorque] are vectorised, so is a
-[`PDTorque`][humanbody.dynamics.forward.PDTorque] on
-[`planar_root_pitch`][humanbody.dynamics.forward.planar_root_pitch];
+passive joints, [`ConstantTorque`][humanbody.dynamics.drives.ConstantTorque] and
+[`StepTorque`][humanbody.dynamics.drives.StepTorque] are vectorised, so is a
+[`PDTorque`][humanbody.dynamics.drives.PDTorque] on
+[`planar_root_pitch`][humanbody.dynamics.drives.planar_root_pitch];
 any other actuation callable is called once per rollout and step (correct, slow).
 Per-rollout torques come as ``torques``: an (N, nv) array or a callable
 ``(t_s, q (N, nq), v (N, nv)) -> (N, nv)``. The integrator is semi-implicit Euler only.
@@ -57,30 +57,27 @@ import numpy as np
 import pinocchio as pin
 
 from .._validate import finite_array, positive_float
-from ..contact.law import ContactParams
+from ..contact import kernels
+from ..contact.params import ContactParams
 from ..exceptions import InputError, SimulationError
 from ..model.load import BodyModel
 from . import _kernels
-from .forward import (
-    DIVERGENCE_SPEED,
+from .contact_step import _contact_geometry, _moves_in_the_xy_plane
+from .drives import (
     Actuation,
     ConstantTorque,
     JointDrive,
     PassiveJoint,
     PDTorque,
-    SimulationResult,
     StepTorque,
     _compile_drives,
-    _contact_geometry,
-    _divergence_error,
-    _moves_in_the_xy_plane,
-    _velocity_names,
     planar_root_pitch,
 )
+from .integrators import DIVERGENCE_SPEED, _divergence_error, _velocity_names
+from .results import BatchResult
 
 __all__ = [
     "BatchContactState",
-    "BatchResult",
     "BatchTorques",
     "compute_batch_dynamics",
     "simulate_batch",
@@ -95,7 +92,7 @@ BatchTorques = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 class BatchContactState:
     """Contact memory of N rollouts: mutable scratch space, like ``pin.Data``.
 
-    The batched counterpart of [`ContactState`][humanbody.contact.law.ContactState],
+    The batched counterpart of [`ContactState`][humanbody.contact.forces.ContactState],
     updated in place.
 
     Attributes:
@@ -124,116 +121,13 @@ class BatchContactState:
         return BatchContactState(self.anchor_x_m.copy(), self.in_contact.copy())
 
 
-@dataclass(frozen=True)
-class BatchResult:
-    """N simulated trajectories sampled every ``record_every`` steps, with diagnostics.
-
-    Rollout i's sample k is what [`SimulationResult`][humanbody.dynamics.forward.SimulationResult]
-    holds at ``time_s[k]``; `rollout` returns it as one.
-
-    Attributes:
-        time_s: Sample times in [s], shape (n,) (n = 0 when nothing was recorded).
-        q: Configurations, shape (N, n, nq).
-        v: Velocities, shape (N, n, nv).
-        a: Accelerations, shape (N, n, nv).
-        tau: Joint torques (drives and ``torques``; 0 on the root) in [N·m], (N, n, nv).
-        contact_force_N: World force [F_x, F_y] on each contact point in [N],
-            shape (N, n, n_points, 2), points as in ``SimulationResult``.
-        q_final: Configuration after the last step, shape (N, nq).
-        v_final: Velocity after the last step, shape (N, nv).
-        contact_sides: Side names of the point groups, in order.
-        steps: Number of integration steps taken.
-        wall_s: Wall-clock time of the integration loop in [s], all rollouts.
-        dt_s: Step size in [s].
-        num_threads: Threads of ``pin.abaInParallel``.
-    """
-
-    time_s: np.ndarray
-    q: np.ndarray
-    v: np.ndarray
-    a: np.ndarray
-    tau: np.ndarray
-    contact_force_N: np.ndarray
-    q_final: np.ndarray
-    v_final: np.ndarray
-    contact_sides: tuple[str, ...]
-    steps: int
-    wall_s: float
-    dt_s: float
-    num_threads: int
-
-    def __post_init__(self) -> None:
-        n_rollouts, n = self.q_final.shape[0], self.time_s.shape[0]
-        nq, nv = self.q_final.shape[1], self.v_final.shape[1]
-        shapes_ok = (
-            self.time_s.ndim == 1
-            and self.q.shape == (n_rollouts, n, nq)
-            and self.v.shape == (n_rollouts, n, nv)
-            and self.a.shape == (n_rollouts, n, nv)
-            and self.tau.shape == (n_rollouts, n, nv)
-            and self.v_final.shape[0] == n_rollouts
-            and self.contact_force_N.ndim == 4
-            and self.contact_force_N.shape[:2] == (n_rollouts, n)
-            and self.contact_force_N.shape[3] == 2
-        )
-        if not shapes_ok:
-            raise InputError(
-                f"BatchResult arrays disagree in shape: time_s {self.time_s.shape},"
-                f" q {self.q.shape}, v {self.v.shape}, a {self.a.shape},"
-                f" tau {self.tau.shape}, contact_force_N {self.contact_force_N.shape},"
-                f" q_final {self.q_final.shape}, v_final {self.v_final.shape}"
-            )
-        for array in (
-            self.time_s,
-            self.q,
-            self.v,
-            self.a,
-            self.tau,
-            self.contact_force_N,
-            self.q_final,
-            self.v_final,
-        ):
-            array.setflags(write=False)
-
-    @property
-    def n_rollouts(self) -> int:
-        """Number of rollouts N."""
-        return self.q_final.shape[0]
-
-    @property
-    def us_per_state_step(self) -> float:
-        """Mean wall-clock time per rollout and step in [µs]."""
-        return 1e6 * self.wall_s / max(self.steps * self.n_rollouts, 1)
-
-    def rollout(self, index: int) -> SimulationResult:
-        """Rollout ``index`` as a [`SimulationResult`][humanbody.dynamics.batch.SimulationResult]
-        (wall time: the batch's / N)."""
-        if isinstance(index, bool) or not isinstance(index, int | np.integer):
-            raise InputError(f"index must be an integer, got {index!r}")
-        if not -self.n_rollouts <= index < self.n_rollouts:
-            raise InputError(f"index must be in [0, {self.n_rollouts}), got {index}")
-        return SimulationResult(
-            time_s=self.time_s.copy(),
-            q=self.q[index].copy(),
-            v=self.v[index].copy(),
-            a=self.a[index].copy(),
-            tau=self.tau[index].copy(),
-            contact_force_N=self.contact_force_N[index].copy(),
-            contact_sides=self.contact_sides,
-            steps=self.steps,
-            wall_s=self.wall_s / self.n_rollouts,
-            integrator="semi-implicit-euler",
-            dt_s=self.dt_s,
-        )
-
-
 # --- the planar tree ---------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
 class _PlanarTree:
     """A planar-root body with revolute-Z joints and contact points, as the arrays of
-    `humanbody.dynamics._kernels.planar_tree_contact` (from ``BodyModel.planar_chain``;
+    `humanbody.contact.kernels.planar_tree` (from ``BodyModel.planar_chain``;
     points in the geometry's order)."""
 
     parents: np.ndarray  # (njoints,) model.parents
@@ -295,34 +189,8 @@ def _planar_tree(body_model: BodyModel) -> _PlanarTree:
 # --- contact constants per rollout -------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class _BatchContact:
-    """Each rollout's contact constants, (N,) arrays (the kernel's arguments, in order)."""
-
-    K_x_N_per_m: np.ndarray
-    K_y_N_per_m: np.ndarray
-    D_x_Ns_per_m: np.ndarray
-    D_y_Ns_per_m: np.ndarray
-    ground_height_m: np.ndarray
-    clamp_adhesion: np.ndarray
-    friction: np.ndarray  # False where μ is None
-    friction_coefficient: np.ndarray  # 0 where μ is None (unread)
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The constants in the kernel's order."""
-        return (
-            self.K_x_N_per_m,
-            self.K_y_N_per_m,
-            self.D_x_Ns_per_m,
-            self.D_y_Ns_per_m,
-            self.ground_height_m,
-            self.clamp_adhesion,
-            self.friction,
-            self.friction_coefficient,
-        )
-
-
-def _batch_contact(contact: object, n_rollouts: int) -> _BatchContact | None:
+def _batch_contact(contact: object, n_rollouts: int) -> np.ndarray | None:
+    """Each rollout's law constants, (N, 10) (``contact.kernels.LAW_CONSTANTS``), or None."""
     if contact is None:
         return None
     if isinstance(contact, ContactParams):
@@ -344,17 +212,7 @@ def _batch_contact(contact: object, n_rollouts: int) -> _BatchContact | None:
             "contact.vertical_exponent must be 1 (the paper's linear spring) in simulate_batch;"
             " simulate() runs the power-law spring"
         )
-    mus = [p.friction_coefficient for p in params]
-    return _BatchContact(
-        K_x_N_per_m=np.array([p.K_x_N_per_m for p in params]),
-        K_y_N_per_m=np.array([p.K_y_N_per_m for p in params]),
-        D_x_Ns_per_m=np.array([p.D_x_Ns_per_m for p in params]),
-        D_y_Ns_per_m=np.array([p.D_y_Ns_per_m for p in params]),
-        ground_height_m=np.array([p.ground_height_m for p in params]),
-        clamp_adhesion=np.array([p.clamp_adhesion for p in params], dtype=bool),
-        friction=np.array([m is not None for m in mus], dtype=bool),
-        friction_coefficient=np.array([0.0 if m is None else float(m) for m in mus]),
-    )
+    return np.array([kernels.law_constants(p) for p in params])
 
 
 @dataclass(slots=True)
@@ -404,14 +262,14 @@ class _BatchStep:
     per column as ``abaInParallel`` reads them.
     """
 
-    def __init__(self, body_model: BodyModel, contact: _BatchContact | None, num_threads: int):
+    def __init__(self, body_model: BodyModel, contact: np.ndarray | None, num_threads: int):
         self.model = body_model.model
         self.tree = _planar_tree(body_model)
         self.contact = contact
         self.num_threads = num_threads
         self.pool = pin.ModelPool(self.model, num_threads)
         self.direct = _aba_reads_row_blocks(self.model, self.pool, num_threads)
-        self.contact_forces = _kernels.planar_tree_contact()
+        self.contact_forces = kernels.planar_tree()
         revolute = range(2, self.model.njoints)
         self.rev_q = np.array([self.model.joints[j].idx_q for j in revolute], dtype=np.int64)
         self.rev_v = np.array([self.model.joints[j].idx_v for j in revolute], dtype=np.int64)
@@ -433,7 +291,7 @@ class _BatchStep:
 
         ``q``, ``v``, ``tau`` are (k, N); points (forces and ``state``) in the geometry's
         order. The contact and its Jᵀf are one compiled pass over the rollouts
-        (`humanbody.dynamics._kernels.planar_tree_contact`), ABA runs in C++ threads.
+        (`humanbody.contact.kernels.planar_tree`), ABA runs in C++ threads.
         """
         n = q.shape[1]
         tree = self.tree
@@ -443,7 +301,7 @@ class _BatchStep:
         total = tau.copy()
         self.contact_forces(
             q, v, total, tree.parents, tree.idx_q, tree.idx_v, tree.offset_m,
-            tree.point_joint, tree.point_offset_m, *self.contact.arrays(),
+            tree.point_joint, tree.point_offset_m, self.contact,
             state.anchor_x_m, state.in_contact, f_x, f_y,
         )  # fmt: skip
         return self.aba(q, v, total), f_x, f_y

@@ -62,11 +62,8 @@ import numpy as np
 import pinocchio as pin
 
 from .._validate import finite_array, one_of, readonly_array, readonly_map
-from ..contact.law import (
-    ContactForces,
-    ContactParams,
-    compute_contact_forces,
-)
+from ..contact.forces import ContactForces, compute_contact_forces
+from ..contact.params import ContactParams
 from ..exceptions import InputError, ModelError
 from ..model.load import BodyModel, PlanarChain
 from ..trial.gait import shift_half_stride

@@ -20,10 +20,10 @@ What is fitted, and why:
   height of Winter's foot markers above the floor where the model's sole is built) plays
   the ground height's role.
 * Optionally the **friction coefficient** μ of the slipping anchor
-  ([`ContactParams`][humanbody.contact.law.ContactParams]): a spring anchored at touchdown cannot
+  ([`ContactParams`][humanbody.contact.params.ContactParams]): a spring anchored at touchdown cannot
   push off, a slipping one re-anchors.
 * Optionally a **power-law vertical spring** of fixed exponent n (``vertical_exponent``,
-  [`ContactParams`][humanbody.contact.law.ContactParams]; default 1, the paper's linear eq. 1). n
+  [`ContactParams`][humanbody.contact.params.ContactParams]; default 1, the paper's linear eq. 1). n
   is chosen, not fitted: for a fixed n the law stays linear in (K_y, D_y), K_y's regressor becoming
   δ₀·(δ/δ₀)ⁿ with δ the depth. On Winter's stride n = 0.6 fits the vertical reaction better
   (docs/inverse.md), by compensating the model foot's kinematic errors.
@@ -31,7 +31,7 @@ What is fitted, and why:
 Method: variable projection. Once the sole points are placed, the contact intervals and
 the touchdown anchors are fixed and the pure anchored law is linear in (K_x, D_x) and
 (K_y, D_y) (as in
-[`contact_force_basis`][humanbody.contact.law.contact_force_basis]); so are the joint
+[`contact_force_basis`][humanbody.contact.basis.contact_force_basis]); so are the joint
 torques
 and the root residual, by the linearity of RNEA in the external forces (τ = τ₀ − Σ Jᵀf).
 The inner problem is a non-negative linear least squares (``scipy.optimize.nnls``),
@@ -70,13 +70,9 @@ from scipy.optimize import minimize, nnls
 
 from .._validate import finite_array, float_in_range, nonnegative_float
 from ..compare import GaitReference, compute_metrics
-from ..contact.law import (
-    DEFAULT_REFERENCE_DEPTH_M,
-    ContactParams,
-    _power_spring,
-    _vertical_law,
-    compute_contact_forces,
-)
+from ..contact.basis import _power_spring
+from ..contact.forces import compute_contact_forces
+from ..contact.params import DEFAULT_REFERENCE_DEPTH_M, ContactParams, _vertical_law
 from ..exceptions import FitError, InputError
 from ..model.load import BodyModel
 from ..model.urdf import CONTACT_POINT_NAMES
@@ -158,19 +154,9 @@ class ContactFit:
     wall_time_s: float
     result: InverseDynamicsResult
 
-    def params_dict(self) -> dict[str, float | None]:
+    def params_dict(self) -> dict[str, float | bool | None]:
         """The tuned values with their units in the names (as the CLI prints them)."""
-        p = self.params
-        out: dict[str, float | None] = {
-            "K_x_N_per_m": p.K_x_N_per_m,
-            "K_y_N_per_m": p.K_y_N_per_m,
-            "D_x_Ns_per_m": p.D_x_Ns_per_m,
-            "D_y_Ns_per_m": p.D_y_Ns_per_m,
-            "ground_height_m": p.ground_height_m,
-            "friction_coefficient": p.friction_coefficient,
-            "vertical_exponent": p.vertical_exponent,
-            "reference_depth_m": p.reference_depth_m,
-        }
+        out = self.params.to_dict()
         out.update(sole_offset_params(self.sole_offsets_m))
         return out
 
@@ -734,7 +720,7 @@ def fit_contact(
             [`fit_tradeoff`][humanbody.dynamics.tuning.fit_tradeoff]).
         vertical_exponent: Fixed exponent n in (0, 3] of the vertical spring, reference
             depth δ₀ =
-            [`DEFAULT_REFERENCE_DEPTH_M`][humanbody.contact.law.DEFAULT_REFERENCE_DEPTH_M] (module
+            [`DEFAULT_REFERENCE_DEPTH_M`][humanbody.contact.params.DEFAULT_REFERENCE_DEPTH_M] (module
             docstring); 1 is the paper's linear law.
 
     Returns:

@@ -26,7 +26,7 @@ import numpy as np
 
 from .._validate import one_of
 from ..compare import GaitReference, pearson_r, rmse
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.inverse import InverseDynamicsResult, compute_stride_kinematics, inverse_dynamics
 from ..exceptions import InputError
 from ..model.load import GRAVITY_M_S2, BodyModel, load_model

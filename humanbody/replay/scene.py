@@ -1287,7 +1287,7 @@ def serve_replay(
 
 def replay_from_simulation(body_model: BodyModel, simulation: object) -> ReplayTrajectory:
     """A [`ReplayTrajectory`][humanbody.replay.scene.ReplayTrajectory] of a
-    [`SimulationResult`][humanbody.dynamics.forward.SimulationResult], with
+    [`SimulationResult`][humanbody.dynamics.results.SimulationResult], with
     each foot's ground reaction drawn at its centre of pressure.
 
     Args:

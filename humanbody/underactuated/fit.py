@@ -102,16 +102,11 @@ import pinocchio as pin
 import scipy.optimize
 
 from .._validate import finite_float, float_in_range, nonnegative_float, one_of, positive_float
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.batch import compute_batch_dynamics, simulate_batch
-from ..dynamics.forward import (
-    INTEGRATORS,
-    JointDrive,
-    PassiveJoint,
-    SimulationResult,
-    StepTorque,
-    simulate,
-)
+from ..dynamics.drives import JointDrive, PassiveJoint, StepTorque
+from ..dynamics.forward import INTEGRATORS, simulate
+from ..dynamics.results import SimulationResult
 from ..exceptions import FitError, InputError, SimulationError
 from ..model.load import GRAVITY_M_S2, BodyModel
 from ..trial.gait import ROSE_GAMBLE_PHASES, WinterGait
