@@ -21,8 +21,8 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .dynamics.batch import simulate_batch
     from .dynamics.drives import ConstantTorque, PassiveJoint, PDTorque, StepTorque
     from .dynamics.forward import forward_dynamics, simulate
-    from .dynamics.results import SimulationResult
     from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
+    from .dynamics.results import SimulationResult
     from .dynamics.tuning import ContactFit, fit_contact
     from .exceptions import (
         DataError,

@@ -10,7 +10,7 @@ import pytest
 from scipy.optimize import nnls
 
 from humanbody.compare import GaitReference, winter_reference
-from humanbody.contact.params import ContactParams, DEFAULT_REFERENCE_DEPTH_M
+from humanbody.contact.params import DEFAULT_REFERENCE_DEPTH_M, ContactParams
 from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
 from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.dynamics.tuning import _nonnegative_costs, _Problem

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-
 from contact_reference import reference_step
+
 from humanbody.cli.bench import _scenario
 from humanbody.contact import kernels
 from humanbody.contact.forces import ContactState

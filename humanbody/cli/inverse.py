@@ -17,7 +17,6 @@ time appears only with ``--timing``).
 from __future__ import annotations
 
 import argparse
-import difflib
 import json
 import math
 import sys
@@ -44,13 +43,6 @@ __all__ = [
 #: ([`INVERSE_CSV_COLUMNS`][humanbody.io.tables.INVERSE_CSV_COLUMNS]).
 CSV_COLUMNS = INVERSE_CSV_COLUMNS
 _SIGNIFICANT = 6
-_PARAM_KEYS = ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")
-_OPTIONAL_PARAM_KEYS = (
-    "ground_height_m",
-    "friction_coefficient",
-    "vertical_exponent",
-    "reference_depth_m",
-)
 #: A fitted sole point stays within the fit's search region, a few cm around the sole;
 #: 15 cm is more than half a foot.
 _MAX_SOLE_OFFSET_M = 0.15
@@ -278,7 +270,7 @@ def _read_params(path: str):
     """The contact and sole offsets of a ``tune --json`` file."""
     import numpy as np
 
-    from ..contact.params import ContactParams, DEFAULT_REFERENCE_DEPTH_M
+    from ..contact.params import ContactParams
     from ..model.urdf import CONTACT_POINT_NAMES
 
     try:
@@ -290,19 +282,10 @@ def _read_params(path: str):
     params = document.get("params") if isinstance(document, dict) else None
     if not isinstance(params, dict):
         raise InputError(f'--params file {path!r} has no "params" object')
-    missing = [k for k in _PARAM_KEYS if k not in params]
-    if missing:
-        raise InputError(f"--params file {path!r} lacks {', '.join(missing)}")
     offset_keys = [f"{n}_offset_{a}_m" for n in CONTACT_POINT_NAMES for a in "xy"]
-    known = {*_PARAM_KEYS, *_OPTIONAL_PARAM_KEYS, *offset_keys}
-    for key in params:
-        if key not in known:
-            close = difflib.get_close_matches(key, sorted(known), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise InputError(
-                f"--params file {path!r}: unknown key {key!r}{hint} (valid:"
-                f" {', '.join(sorted(known))})"
-            )
+    contact = ContactParams.from_dict(
+        params, source=f"--params file {path!r}", extra_keys=offset_keys
+    )
     offsets = np.zeros((4, 2))
     for i, name in enumerate(CONTACT_POINT_NAMES):
         for j, axis in enumerate("xy"):
@@ -316,14 +299,6 @@ def _read_params(path: str):
                     f" {_MAX_SOLE_OFFSET_M:g} m from the sole (the foot is about 0.25 m long)"
                 )
             offsets[i, j] = value
-    contact = ContactParams(
-        *(params[k] for k in _PARAM_KEYS),
-        ground_height_m=params.get("ground_height_m", 0.0),
-        friction_coefficient=params.get("friction_coefficient"),
-        # Files written before the power law have the paper's linear law.
-        vertical_exponent=params.get("vertical_exponent", 1.0),
-        reference_depth_m=params.get("reference_depth_m", DEFAULT_REFERENCE_DEPTH_M),
-    )
     return contact, offsets
 
 
@@ -331,11 +306,7 @@ def _params_of(contact, offsets) -> dict:
     """The ``"params"`` object: the constants and the sole offsets, units in the names."""
     from ..dynamics.tuning import sole_offset_params
 
-    out: dict = {k: getattr(contact, k) for k in _PARAM_KEYS}
-    out["ground_height_m"] = contact.ground_height_m
-    out["friction_coefficient"] = contact.friction_coefficient
-    out["vertical_exponent"] = contact.vertical_exponent
-    out["reference_depth_m"] = contact.reference_depth_m
+    out: dict = contact.to_dict()
     out.update(sole_offset_params(offsets))
     return out
 

@@ -20,13 +20,13 @@ What is fitted, and why:
   height of Winter's foot markers above the floor where the model's sole is built) plays
   the ground height's role.
 * Optionally the **friction coefficient** μ of the slipping anchor
-  ([`ContactParams`][humanbody.contact.params.ContactParams]): a spring anchored at touchdown cannot
-  push off, a slipping one re-anchors.
+  ([`ContactParams`][humanbody.contact.params.ContactParams]): a spring anchored at touchdown
+  cannot push off, a slipping one re-anchors.
 * Optionally a **power-law vertical spring** of fixed exponent n (``vertical_exponent``,
-  [`ContactParams`][humanbody.contact.params.ContactParams]; default 1, the paper's linear eq. 1). n
-  is chosen, not fitted: for a fixed n the law stays linear in (K_y, D_y), K_y's regressor becoming
-  δ₀·(δ/δ₀)ⁿ with δ the depth. On Winter's stride n = 0.6 fits the vertical reaction better
-  (docs/inverse.md), by compensating the model foot's kinematic errors.
+  [`ContactParams`][humanbody.contact.params.ContactParams]; default 1, the paper's linear
+  eq. 1). n is chosen, not fitted: for a fixed n the law stays linear in (K_y, D_y), K_y's
+  regressor becoming δ₀·(δ/δ₀)ⁿ with δ the depth. On Winter's stride n = 0.6 fits the vertical
+  reaction better (docs/inverse.md), by compensating the model foot's kinematic errors.
 
 Method: variable projection. Once the sole points are placed, the contact intervals and
 the touchdown anchors are fixed and the pure anchored law is linear in (K_x, D_x) and
@@ -720,8 +720,8 @@ def fit_contact(
             [`fit_tradeoff`][humanbody.dynamics.tuning.fit_tradeoff]).
         vertical_exponent: Fixed exponent n in (0, 3] of the vertical spring, reference
             depth δ₀ =
-            [`DEFAULT_REFERENCE_DEPTH_M`][humanbody.contact.params.DEFAULT_REFERENCE_DEPTH_M] (module
-            docstring); 1 is the paper's linear law.
+            [`DEFAULT_REFERENCE_DEPTH_M`][humanbody.contact.params.DEFAULT_REFERENCE_DEPTH_M]
+            (module docstring); 1 is the paper's linear law.
 
     Returns:
         The tuned contact with its metrics and diagnostics.

@@ -12,6 +12,7 @@ from __future__ import annotations
 import platform
 
 from .. import __version__
+from ..contact.params import SPRING_DAMPER_KEYS
 from .html import MetricRow, ReportSection, build_report_html
 
 __all__ = ["build_demo_report"]
@@ -124,7 +125,7 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
     params = inverse["params"]
     text = ", ".join(
         f"{k} = {params[k]:.4g}"
-        for k in ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")
+        for k in SPRING_DAMPER_KEYS
         if isinstance(params.get(k), int | float)
     )
     contact = ReportSection(
