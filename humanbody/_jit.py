@@ -5,8 +5,8 @@ are plain Python loops over arrays; [`compile_kernel`][humanbody._jit.compile_ke
 (``nopython`` mode, no fast-math, so no reassociation and no fused multiply-adds) when it is
 first asked for, so that ``import humanbody`` and the command line's ``--help`` stay quick.
 Compiled code is cached next to the module (or in Numba's user cache where that is read-only):
-only the first run on a machine compiles (≈ 1 s a kernel), later processes load it
-(≈ 0.1–0.3 s).
+only the first run on a machine compiles, later processes load it (the times are in
+``docs/performance.md``).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """The contact law restated independently of humanbody.contact.law, for the cross-tests.
 
 Two forms, written from the law's module docstring and not from its code: a trajectory
-vectorised over frames and points with NumPy (touchdown anchors without a frame loop, the
-friction law's slipping anchor frame by frame in plain Python), and one step of a simulation
+vectorised over points with NumPy (the touchdown anchors and the friction law's slipping
+anchor frame by frame), and one step of a simulation
 in plain Python floats. The package's compiled statement must agree with both to the last
 bit: the products are the same IEEE operations in the same order, and the power law's
 δ₀·(δ/δ₀)ⁿ is libm's ``pow`` here (Python's ``**`` on floats) as it is in compiled code.
@@ -19,12 +19,12 @@ from humanbody.contact.params import ContactParams
 
 
 def touchdown_anchors(x: np.ndarray, in_contact: np.ndarray) -> np.ndarray:
-    """x at the start of the current contact interval (0 outside contact), no frame loop."""
-    starts = in_contact.copy()
-    starts[1:] &= ~in_contact[:-1]
-    start_frame = np.where(starts, np.arange(x.shape[0])[:, None], 0)
-    latest_start = np.maximum.accumulate(start_frame, axis=0)
-    return np.where(in_contact, np.take_along_axis(x, latest_start, axis=0), 0.0)
+    """x at the first frame of the current contact interval (0 outside contact)."""
+    anchor = np.zeros_like(x)
+    for k in range(x.shape[0]):
+        touchdown = in_contact[k] & (~in_contact[k - 1] if k else True)
+        anchor[k] = np.where(touchdown, x[k], np.where(in_contact[k], anchor[k - 1], 0.0))
+    return anchor
 
 
 def reference_contact_forces(

@@ -40,23 +40,23 @@ MUTATIONS = (
     ),
     (
         "ContactParams accepts a negative D_y",
-        "humanbody/contact.py",
+        "humanbody/contact/params.py",
         '"D_y_Ns_per_m": (0.0, 1.0e5),',
         '"D_y_Ns_per_m": (-1.0e5, 1.0e5),',
         ("tests/test_contact.py",),
     ),
     (
         "ContactParams accepts K_y = 0",
-        "humanbody/contact.py",
+        "humanbody/contact/params.py",
         '"K_y_N_per_m": (1.0e2, 1.0e7),',
         '"K_y_N_per_m": (0.0, 1.0e7),',
         ("tests/test_contact.py",),
     ),
     (
         "contact law: horizontal damper's sign flipped",
-        "humanbody/contact.py",
-        "f_x = -params.K_x_N_per_m * (x - anchor) - params.D_x_Ns_per_m * vx",
-        "f_x = -params.K_x_N_per_m * (x - anchor) + params.D_x_Ns_per_m * vx",
+        "humanbody/contact/law.py",
+        "f_x = -K_x_N_per_m * (x_m - anchor_x_m) - D_x_Ns_per_m * vx_m_s",
+        "f_x = -K_x_N_per_m * (x_m - anchor_x_m) + D_x_Ns_per_m * vx_m_s",
         ("tests/test_contact.py",),
     ),
     (

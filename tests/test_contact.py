@@ -1,4 +1,5 @@
-"""Tests of the soft ground contact (humanbody.contact.law) against analytic answers."""
+"""Tests of the soft ground contact (humanbody.contact) against analytic answers, and of the
+compiled law against the independent reference of tests/contact_reference.py."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from contact_reference import reference_contact_forces, reference_step
 
 from humanbody.contact.basis import contact_force_basis
 from humanbody.contact.forces import ContactState, compute_contact_forces, step_contact_forces
@@ -146,25 +148,6 @@ def test_friction_inside_the_cone_is_the_pure_spring():
     # The loop and the vectorised anchors do the same float operations: bit-identical.
     np.testing.assert_array_equal(sticky.force_N, pure.force_N)
     np.testing.assert_array_equal(sticky.anchor_x_m, pure.anchor_x_m)
-
-
-@pytest.mark.parametrize("friction", [None, 0.6])
-@pytest.mark.parametrize("clamp", [True, False])
-def test_batch_and_step_agree_exactly(friction, clamp):
-    position, velocity = random_trajectory(2)
-    p = params(friction_coefficient=friction, clamp_adhesion=clamp, ground_height_m=1e-3)
-    batch = compute_contact_forces(position, velocity, p)
-    assert batch.in_contact.any() and (~batch.in_contact).any()
-    assert batch.unloaded.any()  # the trajectory exercises the adhesion branch
-    state = ContactState.initial(position.shape[1])
-    stepped, anchors = [], []
-    for i in range(position.shape[0]):
-        stepped.append(step_contact_forces(position[i], velocity[i], p, state))
-        anchors.append(list(state.anchor_x_m))
-        np.testing.assert_array_equal(state.in_contact, batch.in_contact[i])
-    # Exact: both perform the same IEEE operations in the same order.
-    np.testing.assert_array_equal(np.array(stepped), batch.force_N)
-    np.testing.assert_array_equal(np.array(anchors), batch.anchor_x_m)
 
 
 def test_shapes_and_per_foot_sum():
@@ -472,24 +455,6 @@ def test_exponent_one_is_the_linear_law_bit_for_bit(friction, clamp):
     np.testing.assert_array_equal(basis.y_regressor, other.y_regressor)
 
 
-@pytest.mark.parametrize("friction", [None, 0.6])
-@pytest.mark.parametrize("clamp", [True, False])
-def test_power_law_batch_and_step_agree_exactly(friction, clamp):
-    """Both implementations take the same scalar pow: identical floats with n ≠ 1 too."""
-    position, velocity = random_trajectory(2)
-    p = params(
-        friction_coefficient=friction,
-        clamp_adhesion=clamp,
-        ground_height_m=1e-3,
-        vertical_exponent=EXPONENT,
-    )
-    batch = compute_contact_forces(position, velocity, p)
-    assert batch.unloaded.any()
-    state = ContactState.initial(position.shape[1])
-    stepped = [step_contact_forces(position[i], velocity[i], p, state) for i in range(69)]
-    np.testing.assert_array_equal(np.array(stepped), batch.force_N)
-
-
 def test_power_law_basis_reproduces_the_forces():
     """K_y's regressor becomes δ₀·(δ/δ₀)ⁿ: the basis gives the raw law, and with the
     unloaded points masked the clamped law, of the same K, D and n (matrix products sum
@@ -596,3 +561,89 @@ def test_friction_law_matches_a_frame_by_frame_reference(clamp, exponent):
         expected = np.where(slip, limited, np.where(touching, trial, 0.0))
         np.testing.assert_array_equal(result.force_N[i, :, 0], expected)
         previous = touching
+
+
+@pytest.mark.parametrize("exponent", [1.0, 0.6])
+@pytest.mark.parametrize("friction", [None, 0.6])
+@pytest.mark.parametrize("clamp", [True, False])
+def test_compiled_law_is_the_reference_bit_for_bit(exponent, friction, clamp):
+    """The trajectory and the step forms of the compiled statement against the independent
+    restatement (vectorised NumPy, plain Python step): every force, anchor and flag equal to
+    the last bit (the same IEEE operations in the same order, libm's pow on both sides)."""
+    position, velocity = random_trajectory(9)
+    p = params(
+        friction_coefficient=friction,
+        clamp_adhesion=clamp,
+        ground_height_m=1e-3,
+        vertical_exponent=exponent,
+    )
+    compiled = compute_contact_forces(position, velocity, p)
+    reference = reference_contact_forces(position, velocity, p)
+    for field in ("force_N", "in_contact", "anchor_x_m", "unloaded", "slipping"):
+        np.testing.assert_array_equal(getattr(compiled, field), getattr(reference, field))
+    assert compiled.in_contact.any() and (~compiled.in_contact).any()
+    assert compiled.unloaded.any() and (friction is None) != compiled.slipping.any()
+    state = ContactState.initial(position.shape[1])
+    anchors, touching = np.zeros(position.shape[1]), np.zeros(position.shape[1], bool)
+    for k in range(position.shape[0]):
+        points = np.concatenate([position[k], velocity[k]], axis=1).tolist()
+        expected = reference_step(points, anchors, touching, p)
+        np.testing.assert_array_equal(
+            step_contact_forces(position[k], velocity[k], p, state), expected
+        )
+        np.testing.assert_array_equal(state.anchor_x_m, anchors)
+        np.testing.assert_array_equal(state.in_contact, touching)
+
+
+def test_params_round_trip_through_their_file_form():
+    """to_dict writes the "params" keys of the tune files in their order (clamp_adhesion
+    only when it is not the default), and from_dict reads back the same constants."""
+    for p in (
+        params(),
+        params(friction_coefficient=0.25, vertical_exponent=0.6, reference_depth_m=0.02),
+        params(clamp_adhesion=False, ground_height_m=-0.01),
+    ):
+        written = p.to_dict()
+        assert list(written)[:8] == [
+            "K_x_N_per_m",
+            "K_y_N_per_m",
+            "D_x_Ns_per_m",
+            "D_y_Ns_per_m",
+            "ground_height_m",
+            "friction_coefficient",
+            "vertical_exponent",
+            "reference_depth_m",
+        ]
+        assert ("clamp_adhesion" in written) == (not p.clamp_adhesion)
+        assert ContactParams.from_dict(written) == p
+    # Files written before the power law and friction read as the paper's linear law.
+    old = {"K_x_N_per_m": K_X, "K_y_N_per_m": K_Y, "D_x_Ns_per_m": D_X, "D_y_Ns_per_m": D_Y}
+    assert ContactParams.from_dict(old) == params()
+
+
+@pytest.mark.parametrize(
+    ("changes", "words"),
+    [
+        (
+            {"K_y_N_per_M": 1.0},
+            "tune.json: unknown key 'K_y_N_per_M'; did you mean 'K_y_N_per_m'?",
+        ),
+        ({"sole_0_offset_x_m": 0.0}, "unknown key 'sole_0_offset_x_m'"),
+        ({"K_y_N_per_m": True}, "tune.json: K_y_N_per_m must be a number, got True"),
+        ({"D_y_Ns_per_m": -5.0}, "tune.json: D_y_Ns_per_m must be between 0 and"),
+        ({"friction_coefficient": "0.3"}, "friction_coefficient must be a number"),
+        ({"clamp_adhesion": 1}, "clamp_adhesion must be True or False"),
+    ],
+)
+def test_params_from_a_bad_mapping_name_the_key(changes, words):
+    mapping = {**params().to_dict(), **changes}
+    with pytest.raises(InputError) as error:
+        ContactParams.from_dict(mapping, source="tune.json")
+    assert words in str(error.value)
+    with pytest.raises(InputError, match="lacks K_x_N_per_m"):
+        ContactParams.from_dict({"K_y_N_per_m": K_Y}, source="tune.json")
+    with pytest.raises(InputError, match="must be a mapping"):
+        ContactParams.from_dict([1.0, 2.0])
+    # Keys the caller reads itself are allowed, and listed among the valid ones.
+    extra = {**params().to_dict(), "sole_0_offset_x_m": 0.0}
+    assert ContactParams.from_dict(extra, extra_keys=["sole_0_offset_x_m"]) == params()

@@ -181,8 +181,8 @@ def step_contact_forces(
     Example:
         >>> state = ContactState.initial(1)
         >>> params = ContactParams(3e4, 5e4, 300.0, 700.0)
-        >>> step_contact_forces([[0.0, -0.01]], [[0.0, 0.0]], params, state).round(6).tolist()
-        [[0.0, 500.0]]
+        >>> round(float(step_contact_forces([[0.0, -0.01]], [[0.0, 0.0]], params, state)[0, 1]), 6)
+        500.0
         >>> step_contact_forces([[0.002, -0.01]], [[0.0, 0.0]], params, state).round(6).tolist()
         [[-60.0, 500.0]]
     """

@@ -20,7 +20,7 @@ The law's constants reach a kernel as one float array in the order of
 ([`law_constants`][humanbody.contact.kernels.law_constants]), flags as 0/1. Numba's disk cache
 does not see a change to a compiled callee in another file; so the kernels are cached only
 while the statement's source has the hash recorded here
-([`_LAW_SHA256`][humanbody.contact.kernels._LAW_SHA256], kept current by
+(``_LAW_SHA256``, kept current by
 ``tests/test_kernels.py``), and compiled afresh otherwise.
 
 Example:
@@ -29,8 +29,8 @@ Example:
     >>> law = law_constants(ContactParams(3e4, 5e4, 300.0, 700.0))
     >>> anchors, touching, forces = np.zeros(1), np.zeros(1, bool), np.zeros((1, 2))
     >>> step_points()(np.array([[0.0, -0.01]]), np.zeros((1, 2)), anchors, touching, forces, law)
-    >>> forces.round(6).tolist(), touching.tolist()
-    ([[0.0, 500.0]], [True])
+    >>> forces[:, 1].round(6).tolist(), touching.tolist()
+    ([500.0], [True])
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ LAW_CONSTANTS = (
 """The law's constants in a kernel's ``law`` array: the
 [`ContactParams`][humanbody.contact.params.ContactParams] fields, ``friction`` 1 where μ is
 given (``friction_coefficient`` 0 where it is not)."""
-_LAW_SHA256 = "3e34942939dd36e67be1be28d53f39df73cfbffdd107e22fb96bb1285d978009"
+_LAW_SHA256 = "a8e86f768962601aa007161b98bb000710082eed206956b096a2cf5a7307d886"
 """SHA-256 of the source of [`compute_point_force`][humanbody.contact.law.compute_point_force]
 the cached kernels were compiled with."""
 

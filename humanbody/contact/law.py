@@ -85,17 +85,27 @@ def compute_point_force(
 ) -> tuple[float, float, float, bool, bool, bool]:
     """The contact law at one point for one step (module docstring): the statement.
 
+    The constants are the [`ContactParams`][humanbody.contact.params.ContactParams] fields of
+    the same names, except ``friction``.
+
     Args:
-        x_m, y_m: World position of the point in [m].
-        vx_m_s, vy_m_s: World velocity of the point in [m/s].
+        x_m: World x of the point in [m].
+        y_m: World y (height) of the point in [m].
+        vx_m_s: World ẋ of the point in [m/s].
+        vy_m_s: World ẏ of the point in [m/s].
         anchor_x_m: Anchor x₀ of the previous step in [m] (read only while in contact).
         in_contact: Whether the point was below the ground at the previous step.
-        K_x_N_per_m, K_y_N_per_m, D_x_Ns_per_m, D_y_Ns_per_m, ground_height_m,
-            clamp_adhesion, vertical_exponent, reference_depth_m: The
-            [`ContactParams`][humanbody.contact.params.ContactParams] of the same names.
+        K_x_N_per_m: Horizontal stiffness K_x in [N/m].
+        K_y_N_per_m: Vertical stiffness K_y in [N/m].
+        D_x_Ns_per_m: Horizontal damping D_x in [N·s/m].
+        D_y_Ns_per_m: Vertical damping D_y in [N·s/m].
+        ground_height_m: Ground height y_g in [m].
+        clamp_adhesion: Clamp F_y at >= 0 and zero F_x of unloaded points.
         friction: Whether the anchor slips (``ContactParams.friction_coefficient`` is not
             ``None``).
         friction_coefficient: μ, read only when ``friction`` is set.
+        vertical_exponent: Exponent n of the vertical spring (1: eq. 1).
+        reference_depth_m: Reference depth δ₀ of the power law in [m].
 
     Returns:
         (F_x [N], F_y [N], anchor x₀ [m] (0 out of contact), in contact, unloaded (the raw

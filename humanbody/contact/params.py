@@ -192,8 +192,8 @@ class ContactParams:
         default ``True``.
 
         Example:
-            >>> list(ContactParams(3e4, 2e4, 200.0, 100.0).to_dict())[4:]
-            ['ground_height_m', 'friction_coefficient', 'vertical_exponent', 'reference_depth_m']
+            >>> tuple(ContactParams(3e4, 2e4, 200.0, 100.0).to_dict())[4:]
+            ('ground_height_m', 'friction_coefficient', 'vertical_exponent', 'reference_depth_m')
         """
         out: dict[str, float | bool | None] = {
             f.name: getattr(self, f.name) for f in fields(self) if f.name != "clamp_adhesion"

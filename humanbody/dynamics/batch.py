@@ -2,48 +2,58 @@
 
 [`simulate_batch`][humanbody.dynamics.batch.simulate_batch] integrates N copies of the body
 (different initial states, contact constants or torques) with the semi-implicit Euler step of
-[`simulate`][humanbody.dynamics.forward.simulate], and gives the same trajectories as N calls of it
-(to rounding; ``tests/test_batch.py``). It is for the many rollouts of a shooting fit or of a
-finite-difference Jacobian, where a Python loop over single steps spends its time in Python-to-C++
-calls (``docs/performance.md``).
+[`simulate`][humanbody.dynamics.forward.simulate], and gives the same trajectories as N calls
+of it (to rounding; ``tests/test_batch.py``), as a
+[`BatchResult`][humanbody.dynamics.results.BatchResult]. It is for the many rollouts of a
+shooting fit or of a finite-difference Jacobian, where a Python loop over single steps spends
+its time in Python-to-C++ calls (``docs/performance.md``).
 [`compute_batch_dynamics`][humanbody.dynamics.batch.compute_batch_dynamics] is one such step's
 dynamics, the batched [`forward_dynamics`][humanbody.dynamics.forward.forward_dynamics].
 
-How a step is computed, for the N states at once, every state quantity a (k, N) array
-(one contiguous row per coordinate, so that numpy loops over the rollouts):
+How a step is computed, for the N states at once, every state quantity a (k, N) array (one
+contiguous row per coordinate, so that numpy loops over the rollouts):
 
 * **ABA in C++ threads.** ``pin.abaInParallel(num_threads, pool, q, v, τ, a)`` over a
-  ``pin.ModelPool`` holding one ``Data`` per thread. Its matrices hold one state per
-  column; eigenpy takes the (k, N) rows as they are (checked once per simulation against
-  the column-major path, which is the fallback).
-* **Contact forces as generalized forces.** ``abaInParallel`` takes no ``fext``, so the
-  ground forces enter as τ_c = Jᵀf. For a body that moves in the world XY plane (planar
-  root, revolute joints about Z) Jᵀf needs no Jacobian: a revolute joint k gets
-  τ_k = Σᵢ ((pᵢ − o_k) × fᵢ)_z over the points i it carries, and the planar root
-  (x, y, θ) Rᵀ·Σfᵢ (its velocity is in the pelvis frame) and the moment about its
-  origin (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, §2.9: a joint's
-  generalized force is the wrench transmitted across it projected on its motion).
+  ``pin.ModelPool`` holding one ``Data`` per thread. Its matrices hold one state per column;
+  eigenpy takes the (k, N) rows as they are (checked once per simulation against the
+  column-major path, which is the fallback).
+* **Contact forces as generalized forces.** ``abaInParallel`` takes no ``fext``, so the ground
+  forces enter as τ_c = Jᵀf. For a body that moves in the world XY plane (planar root,
+  revolute joints about Z) Jᵀf needs no Jacobian: a revolute joint k gets
+  τ_k = Σᵢ ((pᵢ − o_k) × fᵢ)_z over the points i it carries, and the planar root (x, y, θ)
+  Rᵀ·Σfᵢ (its velocity is in the pelvis frame) and the moment about its origin (Featherstone,
+  *Rigid Body Dynamics Algorithms*, 2008, §2.9: a joint's generalized force is the wrench
+  transmitted across it projected on its motion).
 * **Kinematics, contact law and Jᵀf compiled**, one pass over the rollouts
   ([`contact.kernels`][humanbody.contact.kernels]' `planar_tree`): per rollout the joints'
   world poses and velocities down the tree, the sole points', the contact law
   ([`compute_point_force`][humanbody.contact.law.compute_point_force]) and the sums up the
-  chains. Measured per
-  state at N = 256 on the benchmark machine (``docs/performance.md``): ABA ≈ 1.7 µs,
-  this pass ≈ 0.16 µs, where the same steps as ≈ 60 numpy calls on (k, N) rows cost
-  ≈ 0.8 µs and per-state ``computeJointJacobians`` with 8 ``getFrameJacobian`` ≈ 15 µs.
-* **Integration** v ← v + a·h, q ← q ⊕ v·h with ``pin.integrate``'s arithmetic,
-  operation for operation: q + v·h on a revolute joint, Pinocchio's SE(2) exponential
+  chains; far cheaper than numpy calls on (k, N) rows or per-state Jacobians (the figures are
+  in ``docs/performance.md``).
+* **Integration** v ← v + a·h, q ← q ⊕ v·h with ``pin.integrate``'s arithmetic, operation for
+  operation: q + v·h on a revolute joint, Pinocchio's SE(2) exponential
   (``SpecialEuclideanOperationTpl<2>::integrate``) on the planar root; compiled
   (`humanbody.dynamics._kernels.semi_implicit_euler`) with the divergence check.
 
-Drives are those of [`simulate`][humanbody.dynamics.forward.simulate] and apply to every rollout:
-passive joints, [`ConstantTorque`][humanbody.dynamics.drives.ConstantTorque] and
+Drives are those of [`simulate`][humanbody.dynamics.forward.simulate] and apply to every
+rollout: passive joints, [`ConstantTorque`][humanbody.dynamics.drives.ConstantTorque] and
 [`StepTorque`][humanbody.dynamics.drives.StepTorque] are vectorised, so is a
 [`PDTorque`][humanbody.dynamics.drives.PDTorque] on
-[`planar_root_pitch`][humanbody.dynamics.drives.planar_root_pitch];
-any other actuation callable is called once per rollout and step (correct, slow).
-Per-rollout torques come as ``torques``: an (N, nv) array or a callable
-``(t_s, q (N, nq), v (N, nv)) -> (N, nv)``. The integrator is semi-implicit Euler only.
+[`planar_root_pitch`][humanbody.dynamics.drives.planar_root_pitch]; any other actuation
+callable is called once per rollout and step (correct, slow). Per-rollout torques come as
+``torques``: an (N, nv) array or a callable ``(t_s, q (N, nq), v (N, nv)) -> (N, nv)``. The
+integrator is semi-implicit Euler only. The contact law must be the paper's linear one
+(``vertical_exponent`` 1).
+
+Example:
+    >>> import numpy as np
+    >>> from humanbody.model.load import load_model
+    >>> from humanbody.model.subjects import winter_subject
+    >>> body = load_model(winter_subject(), base="planar")
+    >>> q0 = np.tile(body.neutral(), (3, 1))
+    >>> result = simulate_batch(body, q0, np.zeros((3, body.model.nv)), 0.01, 1e-3)
+    >>> result.n_rollouts, result.q.shape[1], round(float(result.v_final[0, 1]), 4)
+    (3, 11, -0.0981)
 """
 
 from __future__ import annotations

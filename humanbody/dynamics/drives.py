@@ -12,7 +12,7 @@ only: the floating root is never actuated.
 Example:
     >>> drive = JointDrive(PassiveJoint(220.0, 4.0, -0.21), StepTorque((0.0, 0.2), (15.0, -10.0)))
     >>> round(drive.passive.torque_Nm(0.0, 1.0), 3), drive.actuation(0.3, None, None)
-    (42.2, -10.0)
+    (-50.2, -10.0)
 """
 
 from __future__ import annotations

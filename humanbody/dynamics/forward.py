@@ -7,7 +7,8 @@ of the paper) at the sole points, applied as joint-local ``fext`` by
 [`contact_step`][humanbody.dynamics.contact_step]; the joint torques τ are the sum of the
 [`drives`][humanbody.dynamics.drives] (passive joint springs and prescribed actuation). The
 floating root (planar or free-flyer) is never actuated. ABA runs in Pinocchio's WORLD
-convention, which gives the same accelerations to rounding and is ≈ 0.3 µs faster per call.
+convention, which gives the same accelerations to rounding and is a little faster
+(``docs/performance.md``).
 
 [`simulate`][humanbody.dynamics.forward.simulate] integrates with a fixed step, one of
 [`INTEGRATORS`][humanbody.dynamics.forward.INTEGRATORS]
