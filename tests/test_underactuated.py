@@ -11,8 +11,8 @@ import pinocchio as pin
 import pytest
 
 from humanbody.cli import simulate as cli_simulate
-from humanbody.contact.law import ContactParams
-from humanbody.dynamics.forward import PassiveJoint
+from humanbody.contact.params import ContactParams
+from humanbody.dynamics.drives import PassiveJoint
 from humanbody.exceptions import FitError, InputError
 from humanbody.io.winter import load_winter_trial
 from humanbody.model.load import load_model
@@ -160,7 +160,7 @@ def test_bad_fit_arguments_raise_input_error(body, stride, trial):
 
 def test_the_trunk_pd_is_validated_as_a_pd_torque():
     # One rule: TrunkPD's gains are checked by PDTorque, with its messages.
-    from humanbody.dynamics.forward import PDTorque, planar_root_pitch
+    from humanbody.dynamics.drives import PDTorque, planar_root_pitch
 
     for gains in ((-800.0, 80.0), (800.0, math.inf), (True, 80.0)):
         with pytest.raises(InputError) as pd_error:

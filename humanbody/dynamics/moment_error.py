@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validate import readonly_map
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..exceptions import InputError
 from ..model.load import BodyModel
 from ..trial.trajectory import Trajectory

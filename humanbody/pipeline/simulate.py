@@ -29,7 +29,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .._validate import one_of, positive_float
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.forward import INTEGRATORS
 from ..exceptions import InputError
 from ..model.load import BodyModel, load_model

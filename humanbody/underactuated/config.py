@@ -28,7 +28,8 @@ from types import MappingProxyType
 import numpy as np
 
 from .._validate import finite_float, float_in_range, nonnegative_float, one_of, positive_float
-from ..dynamics.forward import PassiveJoint, PDTorque, planar_root_pitch
+from ..dynamics.drives import PDTorque, planar_root_pitch
+from ..dynamics.forward import PassiveJoint
 from ..exceptions import InputError
 from ..trial.gait import ROSE_GAMBLE_PHASES
 

@@ -29,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validate import nonnegative_float, one_of, positive_float
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..exceptions import InputError
 from ..model.load import BodyModel
 from ..trial.gait import ROSE_GAMBLE_PHASES

@@ -23,7 +23,8 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-from ..dynamics.forward import JointDrive, StepTorque
+from ..dynamics.drives import StepTorque
+from ..dynamics.forward import JointDrive
 from .config import SIDES, TrunkPD, UnderactuatedParams
 
 __all__ = [

@@ -38,7 +38,7 @@ import numpy as np
 import scipy.optimize
 
 from .._validate import one_of, positive_float
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.forward import INTEGRATORS, PassiveJoint
 from ..exceptions import FitError, InputError
 from ..model.load import BodyModel

@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ..compare import pearson_r, rmse
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.forward import SimulationResult
 from ..exceptions import InputError
 from ..model.load import BodyModel

@@ -10,7 +10,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.forward import SimulationResult
 from .config import UnderactuatedConfig, UnderactuatedParams
 from .metrics import compute_problem_metrics

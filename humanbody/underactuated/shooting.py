@@ -38,7 +38,7 @@ from types import MappingProxyType
 import numpy as np
 
 from .._validate import nonnegative_float, one_of, positive_float
-from ..contact.law import ContactParams
+from ..contact.params import ContactParams
 from ..dynamics.batch import compute_batch_dynamics, simulate_batch
 from ..dynamics.forward import INTEGRATORS, PassiveJoint, SimulationResult, simulate
 from ..exceptions import InputError, SimulationError
