@@ -7,10 +7,10 @@ Prints the events and the range of each sagittal joint angle in degrees.
 
 import numpy as np
 
+from humanbody.io.winter import winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.gait import load_winter
-from humanbody.trial.trajectory import winter_stride_trajectory
 
 
 def main() -> None:

@@ -12,10 +12,10 @@ Set HUMANBODY_EXAMPLE_QUICK=1 for a short fit (one start, three iterations).
 import math
 import os
 
+from humanbody.io.winter import winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.gait import load_winter
-from humanbody.trial.trajectory import winter_stride_trajectory
 from humanbody.underactuated.fit import (
     UnderactuatedConfig,
     fit_underactuated,

@@ -19,10 +19,10 @@ In Jupyter, draw into a loopback server and end the cell with meshcat's notebook
 import sys
 from pathlib import Path
 
+from humanbody.io.winter import winter_stride_trajectory
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
 from humanbody.replay.scene import write_replay_html
-from humanbody.trial.trajectory import winter_stride_trajectory
 
 
 def main(out: str = "winter_stride.html") -> None:

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from humanbody.io.opensim_trial import load_opensim_trial
 from humanbody.pipeline.trial import run_trial_inverse, with_opensim_reference, write_moments_sto
-from humanbody.trial.types import Trial
+from humanbody.trial.record import Trial
 
 
 def main(out_dir: str) -> None:

@@ -39,7 +39,8 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
         SimulationError,
     )
     from .io.opensim_trial import load_opensim_trial
-    from .io.winter import load_winter_trial
+    from .io.winter import load_winter_trial, winter_stride_trajectory
+    from .io.winter_tables import load_winter
     from .model.anthropometry import (
         BodySegments,
         FootGeometry,
@@ -54,9 +55,10 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .model.subjects import dumas_mean_subject, winter_subject
     from .model.urdf import build_urdf, write_urdf
     from .pipeline.trial import run_trial_inverse, tune_trial_contact
-    from .trial.gait import WinterGait, load_winter
-    from .trial.trajectory import Trajectory, winter_stride_trajectory
-    from .trial.types import FootEvents, FootPose, FootReaction, Trial, detect_foot_events
+    from .trial.foot_events import FootEvents, detect_foot_events
+    from .trial.record import FootPose, FootReaction, Trial
+    from .trial.trajectory import Trajectory
+    from .trial.winter_gait import WinterGait
     from .underactuated.fit import UnderactuatedConfig, UnderactuatedResult, fit_underactuated
 
 __version__ = "0.1.0"
@@ -93,8 +95,8 @@ _EXPORTS = {
     "build_segment_frame": "model.frames",
     "relative_rotation_from_landmarks": "model.frames",
     "solve_wahba": "model.frames",
-    "WinterGait": "trial.gait",
-    "load_winter": "trial.gait",
+    "WinterGait": "trial.winter_gait",
+    "load_winter": "io.winter_tables",
     "InverseDynamicsResult": "dynamics.inverse",
     "inverse_dynamics": "dynamics.inverse",
     "load_opensim_trial": "io.opensim_trial",
@@ -104,12 +106,12 @@ _EXPORTS = {
     "dumas_mean_subject": "model.subjects",
     "winter_subject": "model.subjects",
     "Trajectory": "trial.trajectory",
-    "winter_stride_trajectory": "trial.trajectory",
-    "FootEvents": "trial.types",
-    "FootPose": "trial.types",
-    "FootReaction": "trial.types",
-    "Trial": "trial.types",
-    "detect_foot_events": "trial.types",
+    "winter_stride_trajectory": "io.winter",
+    "FootEvents": "trial.foot_events",
+    "FootPose": "trial.record",
+    "FootReaction": "trial.record",
+    "Trial": "trial.record",
+    "detect_foot_events": "trial.foot_events",
     "run_trial_inverse": "pipeline.trial",
     "tune_trial_contact": "pipeline.trial",
     "UnderactuatedConfig": "underactuated.fit",

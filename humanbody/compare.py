@@ -37,8 +37,10 @@ from ._validate import finite_array, positive_float
 from .dynamics.inverse import InverseDynamicsResult
 from .exceptions import InputError
 from .model.load import GRAVITY_M_S2
-from .trial.gait import ROSE_GAMBLE_PHASES, GaitPhases, WinterGait, shift_half_stride
+from .trial.cycle import shift_half_stride
+from .trial.phases import ROSE_GAMBLE_PHASES, GaitPhases
 from .trial.trajectory import Trajectory
+from .trial.winter_gait import WinterGait
 
 __all__ = [
     "METRIC_KEYS",
@@ -443,7 +445,7 @@ def plot_trial_moments(
 
     Args:
         result: Inverse dynamics of the trial.
-        trial: The [`Trial`][humanbody.trial.types.Trial] (events, reference moments, mass).
+        trial: The [`Trial`][humanbody.trial.record.Trial] (events, reference moments, mass).
         path: The PNG file to write.
         reference: Joint name → moments [N·m] to draw instead of the trial's own.
         reference_label: Their label; default the trial's ``reference_name``.

@@ -13,12 +13,12 @@ import pytest
 from humanbody.contact.law import ContactParams
 from humanbody.dynamics.forward import PassiveJoint, StepTorque, simulate
 from humanbody.exceptions import DataError, HumanbodyError, InputError, ModelError
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.anthropometry import FootGeometry, Subject
 from humanbody.model.frames import solve_wahba
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
 from humanbody.model.urdf import build_urdf, write_urdf
-from humanbody.trial.gait import load_winter
 
 DATA = Path(__file__).resolve().parents[1] / "humanbody" / "data" / "winter1990"
 GOOD_CONTACT = {"K_x_N_per_m": 5e4, "K_y_N_per_m": 5e4, "D_x_Ns_per_m": 1e3, "D_y_Ns_per_m": 1e3}

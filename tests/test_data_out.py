@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from humanbody.cli.main import main
-from humanbody.dynamics.inverse import JOINT_NAMES, inverse_dynamics
+from humanbody.dynamics.inverse import inverse_dynamics
+from humanbody.dynamics.stride_kinematics import JOINT_NAMES
 from humanbody.io.tables import INVERSE_CSV_COLUMNS, write_inverse_csv
 from humanbody.io.winter import load_winter_trial
 from humanbody.model.load import load_model

@@ -1,5 +1,6 @@
-"""Tuning of the soft contact (humanbody.dynamics.tuning): the linear structure it relies on, the
-exact inner solver, a synthetic round trip, and what it reaches on Winter's stride."""
+"""Tuning of the soft contact (humanbody.dynamics.tuning, tuning_problem, tuning_search): the
+linear structure it relies on, the exact inner solver, its options, a synthetic round trip, and
+what it reaches on Winter's stride."""
 
 from __future__ import annotations
 
@@ -11,16 +12,19 @@ from scipy.optimize import nnls
 
 from humanbody.compare import GaitReference, winter_reference
 from humanbody.contact.law import DEFAULT_REFERENCE_DEPTH_M, ContactParams
-from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
 from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
-from humanbody.dynamics.tuning import _nonnegative_costs, _Problem
+from humanbody.dynamics.stride_kinematics import (
+    compute_stride_kinematics as _compute_stride_kinematics,
+)
+from humanbody.dynamics.tuning import ContactFitOptions
 from humanbody.dynamics.tuning import fit_contact as _fit_contact
 from humanbody.dynamics.tuning import fit_tradeoff as _fit_tradeoff
+from humanbody.dynamics.tuning_problem import ContactFitProblem, nonnegative_costs
 from humanbody.exceptions import InputError
+from humanbody.io.winter import winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.gait import load_winter
-from humanbody.trial.trajectory import winter_stride_trajectory
 
 # Winter measured the right leg only: on his stride the left foot's contact is the right
 # foot's half a stride later (the library's default, left_foot="model", is for trials
@@ -72,10 +76,10 @@ def test_linear_rows_reproduce_inverse_dynamics(setup):
     result = inverse_dynamics(body, trajectory, params, sole_offsets_m=offsets)
     kin = compute_stride_kinematics(body, trajectory)
     tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
-    problem = _Problem(kin, reference, tau_free, 0.5, 1.0)
+    problem = ContactFitProblem(kin, reference, tau_free, 0.5, 1.0)
     geo = problem.geometry(kin.sole_points_m + offsets)
     kd = np.array([6.0e3, 120.0, 1.8e4, 60.0])
-    rows = problem.point_rows(geo, problem._loaded(geo, kd)).sum(axis=0) @ kd
+    rows = problem.point_rows(geo, problem.loaded(geo, kd)).sum(axis=0) @ kd
     blocks = rows.reshape(-1, int(reference.fit_samples.sum()))
     samples = reference.fit_samples
     s_grf, s_moment, s_force, s_root_moment = problem.scales
@@ -110,7 +114,7 @@ def test_batched_nonnegative_costs_equal_nnls():
     b = rng.normal(size=30)  # one target shared by the batch, as in the fit
     gram = np.einsum("cmi,cmj->cij", matrices, matrices)
     h = np.einsum("cmi,m->ci", matrices, b)
-    costs = _nonnegative_costs(gram, h, float(b @ b))
+    costs = nonnegative_costs(gram, h, float(b @ b))
     expected = [nnls(m, b)[1] ** 2 for m in matrices]
     np.testing.assert_allclose(costs, expected, rtol=1e-7)
 
@@ -118,7 +122,7 @@ def test_batched_nonnegative_costs_equal_nnls():
 def test_synthetic_round_trip_recovers_the_constants(setup):
     """Reactions made by the contact law itself from known constants and depths, on the
     same kinematics (no noise): the fit recovers K and D within 1 % (it lands on the
-    exact optimum: cost ~1e-14; 1 % is the issue's target). Sole depths only: the x
+    exact optimum: cost ~1e-14; 1 % is the target). Sole depths only: the x
     position of a point that touches only when the foot is flat barely changes the
     reactions, which the xy search cannot always pin (docs/inverse.md)."""
     body, trajectory, reference = setup
@@ -129,8 +133,7 @@ def test_synthetic_round_trip_recovers_the_constants(setup):
         body,
         trajectory,
         synthetic_reference(reference, made, 0.0, 0),
-        friction=False,
-        fit_x_offsets=False,
+        ContactFitOptions(friction=False, fit_x_offsets=False),
     )
     for name in ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m"):
         assert getattr(fit.params, name) == pytest.approx(getattr(true, name), rel=0.01), name
@@ -150,8 +153,7 @@ def test_synthetic_round_trip_with_noise(setup):
         body,
         trajectory,
         synthetic_reference(reference, made, 0.02, 3),
-        friction=False,
-        fit_x_offsets=False,
+        ContactFitOptions(friction=False, fit_x_offsets=False),
     )
     for name, tolerance in (
         ("K_x_N_per_m", 0.02),
@@ -170,7 +172,7 @@ def winter_fit(setup):
 
 def test_winter_fit_reaches_the_targets(winter_fit):
     """Default tuning on Winter's stride, right stance. Measured: vertical 9.0 % BW,
-    r 0.942; horizontal 5.7 % BW, r 0.90; ankle r 0.91. The issue's targets are met
+    r 0.942; horizontal 5.7 % BW, r 0.90; ankle r 0.91. The targets (docs/inverse.md) are met
     except vertical r >= 0.96, which this trajectory does not allow (docs/inverse.md);
     the asserted bounds leave ~0.5 % BW and ~0.01 in r for the platform's rounding."""
     m = winter_fit.metrics
@@ -201,16 +203,45 @@ def test_moment_weight_trades_reactions_for_moments(setup, winter_fit):
     assert weighted.metrics["grf_vertical_rmse_bw"] > winter_fit.metrics["grf_vertical_rmse_bw"]
 
 
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [
+        ({"moment_weight": 1.5}, "moment_weight"),
+        ({"root_weight": -1.0}, "root_weight"),
+        ({"n_starts": 0}, "n_starts"),
+        ({"n_starts": True}, "n_starts"),
+        ({"max_evaluations": 9}, "max_evaluations"),
+        ({"seed": -1}, "seed"),
+        ({"friction": "no"}, "friction"),
+        ({"fit_x_offsets": 1}, "fit_x_offsets"),
+        ({"geometry_horizontal_weight": 2.0}, "geometry_horizontal_weight"),
+        ({"vertical_exponent": 0.0}, "vertical_exponent"),
+    ],
+)
+def test_options_are_validated(options, match):
+    with pytest.raises(InputError, match=match):
+        ContactFitOptions(**options)
+
+
+def test_options_defaults_and_the_search_horizontal_weight():
+    """The defaults are the documented ones; the geometry search leaves the anchored
+    horizontal reaction out only when the friction stage refits it."""
+    options = ContactFitOptions()
+    assert (options.moment_weight, options.root_weight, options.friction) == (0.0, 0.0, True)
+    assert (options.n_starts, options.seed, options.max_evaluations) == (3, 0, 300)
+    assert options.search_horizontal_weight == 0.0
+    assert ContactFitOptions(friction=False).search_horizontal_weight == 1.0
+    assert ContactFitOptions(geometry_horizontal_weight=0.5).search_horizontal_weight == 0.5
+
+
 def test_fit_rejects_bad_input(setup):
     body, trajectory, reference = setup
-    with pytest.raises(InputError, match="moment_weight"):
-        fit_contact(body, trajectory, reference, moment_weight=1.5)
-    with pytest.raises(InputError, match="n_starts"):
-        fit_contact(body, trajectory, reference, n_starts=0)
-    with pytest.raises(InputError, match="root_weight"):
-        fit_contact(body, trajectory, reference, root_weight=-1.0)
     with pytest.raises(InputError, match="GaitReference"):
         fit_contact(body, trajectory, {"grf": None})
+    with pytest.raises(InputError, match="ContactFitOptions"):
+        fit_contact(body, trajectory, reference, {"friction": False})
+    with pytest.raises(InputError, match="initial_offsets_m"):
+        fit_contact(body, trajectory, reference, initial_offsets_m=np.zeros(4))
     with pytest.raises(InputError, match="weights"):
         fit_tradeoff(body, trajectory, reference, [])
 
@@ -227,10 +258,10 @@ def test_power_law_rows_reproduce_inverse_dynamics(setup):
     result = inverse_dynamics(body, trajectory, params, sole_offsets_m=offsets)
     kin = compute_stride_kinematics(body, trajectory)
     tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
-    problem = _Problem(kin, reference, tau_free, 0.0, 0.0, vertical_exponent=0.6)
+    problem = ContactFitProblem(kin, reference, tau_free, 0.0, 0.0, vertical_exponent=0.6)
     geo = problem.geometry(kin.sole_points_m + offsets)
     kd = np.array([6.0e3, 120.0, 1.8e4, 60.0])
-    rows = problem.point_rows(geo, problem._loaded(geo, kd)).sum(axis=0) @ kd
+    rows = problem.point_rows(geo, problem.loaded(geo, kd)).sum(axis=0) @ kd
     blocks = rows.reshape(-1, int(reference.fit_samples.sum()))
     s_grf = problem.scales[0]
     for i, (side, axis) in enumerate((("right", 0), ("right", 1), ("left", 0), ("left", 1))):
@@ -243,7 +274,7 @@ def test_power_law_rows_reproduce_inverse_dynamics(setup):
 
 def test_power_law_synthetic_round_trip_recovers_the_constants(setup):
     """Reactions of the n = 0.6 law from known constants, fitted with the same n and no
-    noise: K and D within 1 % (the issue's target; the fit lands on the exact optimum,
+    noise: K and D within 1 % (the target; the fit lands on the exact optimum,
     as in the linear round trip), depths to the refinement's finest step."""
     body, trajectory, reference = setup
     true = ContactParams(3.0e4, 2.0e4, 200.0, 100.0, vertical_exponent=0.6)
@@ -253,9 +284,7 @@ def test_power_law_synthetic_round_trip_recovers_the_constants(setup):
         body,
         trajectory,
         synthetic_reference(reference, made, 0.0, 0),
-        friction=False,
-        fit_x_offsets=False,
-        vertical_exponent=0.6,
+        ContactFitOptions(friction=False, fit_x_offsets=False, vertical_exponent=0.6),
     )
     assert fit.params.vertical_exponent == 0.6
     for name in ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m"):
@@ -265,13 +294,13 @@ def test_power_law_synthetic_round_trip_recovers_the_constants(setup):
 
 def test_power_law_winter_fit_reaches_the_vertical_targets(setup, winter_fit):
     """n = 0.6 on Winter's stride, default options. Measured: vertical 6.85 % BW, r 0.967
-    (linear: 9.0 %, 0.942); horizontal 5.8 % BW, r 0.892. It meets the issue's vertical
+    (linear: 9.0 %, 0.942); horizontal 5.8 % BW, r 0.892. It meets the vertical
     targets (r >= 0.96, RMSE <= 10 %), which the linear law misses; the bounds leave
     ~0.005 in r and ~1 % BW for the platform's rounding of this rough search. The
     horizontal reaction is not what n changes: it only has to stay as good within
     rounding (5.7 % → 5.8 %)."""
     body, trajectory, reference = setup
-    fit = fit_contact(body, trajectory, reference, vertical_exponent=0.6)
+    fit = fit_contact(body, trajectory, reference, ContactFitOptions(vertical_exponent=0.6))
     m, linear = fit.metrics, winter_fit.metrics
     assert m["grf_vertical_r"] >= 0.96
     assert m["grf_vertical_rmse_bw"] <= 0.08
@@ -321,9 +350,3 @@ def test_power_law_cli_options_and_params_file(tmp_path):
     assert _read_params(str(path))[0].vertical_exponent == 1.0
     # The file's law wins with --params; asking for another one is an error (exit 1).
     assert main(["inverse", "--params", str(path), "--vertical-exponent", "0.6"]) == 1
-
-
-def test_fit_rejects_a_bad_vertical_exponent(setup):
-    body, trajectory, reference = setup
-    with pytest.raises(InputError, match="vertical_exponent"):
-        fit_contact(body, trajectory, reference, vertical_exponent=0.0)

@@ -15,11 +15,14 @@ import pinocchio as pin
 import pytest
 
 from humanbody.contact.law import ContactParams, point_forces_to_joint_forces
-from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
 from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
+from humanbody.dynamics.stride_kinematics import (
+    compute_stride_kinematics as _compute_stride_kinematics,
+)
+from humanbody.io.winter import winter_stride_trajectory
 from humanbody.model.load import GRAVITY_M_S2, load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.trajectory import Trajectory, winter_stride_trajectory
+from humanbody.trial.trajectory import Trajectory
 
 # Winter measured the right leg only: on his stride the left foot's contact is the right
 # foot's half a stride later (the library's default, left_foot="model", is for trials

@@ -14,15 +14,18 @@ import pytest
 from humanbody.cli.inverse import CSV_COLUMNS, main
 from humanbody.compare import MOMENT_KEYS, compute_metrics, winter_reference
 from humanbody.contact.law import ContactParams, point_forces_to_joint_forces
-from humanbody.dynamics.inverse import JOINT_NAMES
-from humanbody.dynamics.inverse import compute_stride_kinematics as _compute_stride_kinematics
 from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
+from humanbody.dynamics.stride_kinematics import JOINT_NAMES
+from humanbody.dynamics.stride_kinematics import (
+    compute_stride_kinematics as _compute_stride_kinematics,
+)
 from humanbody.exceptions import InputError
-from humanbody.io.winter import load_winter_trial
+from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import GRAVITY_M_S2, load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.gait import load_winter, shift_half_stride
-from humanbody.trial.trajectory import resample_trajectory, winter_stride_trajectory
+from humanbody.trial.cycle import shift_half_stride
+from humanbody.trial.trajectory import resample_trajectory
 
 # Winter measured the right leg only: on his stride the left foot's contact is the right
 # foot's half a stride later (the library's default, left_foot="model", is for trials
@@ -63,7 +66,7 @@ def test_measured_grf_reproduces_winter_moments_with_his_bsip(gait, winter_bsip)
     """Same segment parameters as Winter's own link-segment analysis: the remaining
     differences are his rounding (moments printed to 0.1 N·m) and filtering, measured
     at 0.007-0.008 N·m/kg; 0.015 leaves room for the platform's rounding, 0.03 is the
-    issue's target."""
+    target (docs/inverse.md)."""
     body, trajectory, reference = winter_bsip
     metrics = compute_metrics(
         inverse_dynamics(body, trajectory, measured_grf=load_winter_trial(body, gait)), reference
@@ -75,7 +78,7 @@ def test_measured_grf_reproduces_winter_moments_with_his_bsip(gait, winter_bsip)
 
 def test_measured_grf_moments_with_dumas_bsip(gait, setup):
     """Dumas's leg masses and inertias differ from Dempster's (thigh 0.146 vs 0.100 of
-    body mass for a woman): the ankle (foot only) and knee stay within the issue's 0.03
+    body mass for a woman): the ankle (foot only) and knee stay within the target 0.03
     N·m/kg, the hip, which integrates thigh and shank inertia, within 0.06 (0.050
     measured); the shapes agree to r >= 0.995."""
     body, trajectory, reference = setup

@@ -749,11 +749,10 @@ def test_cli_serve_stops_cleanly_on_signal(signum):
 
 def test_replay_from_inverse_carries_winters_reactions():
     from humanbody.dynamics.inverse import inverse_dynamics
-    from humanbody.io.winter import load_winter_trial
+    from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+    from humanbody.io.winter_tables import load_winter
     from humanbody.model.subjects import winter_subject
     from humanbody.replay.scene import replay_from_inverse
-    from humanbody.trial.gait import load_winter
-    from humanbody.trial.trajectory import winter_stride_trajectory
 
     body = load_model(winter_subject())
     gait = load_winter()

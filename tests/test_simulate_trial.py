@@ -74,26 +74,25 @@ def trial_run(tmp_path_factory):
     import io
 
     import humanbody.io.winter
-    import humanbody.trial.gait
-    import humanbody.trial.trajectory
+    import humanbody.io.winter_tables
 
     def refuse(*args, **kwargs):
         raise AssertionError("the trial path loaded Winter's data")
 
     plots = tmp_path_factory.mktemp("plots")
-    saved = (humanbody.trial.gait.load_winter, humanbody.io.winter.load_winter_trial)
+    saved = (humanbody.io.winter_tables.load_winter, humanbody.io.winter.load_winter_trial)
     out, err = io.StringIO(), io.StringIO()
     try:
-        humanbody.trial.gait.load_winter = refuse
-        humanbody.trial.trajectory.load_winter = refuse
+        humanbody.io.winter_tables.load_winter = refuse
+        humanbody.io.winter.load_winter = refuse
         humanbody.io.winter.load_winter_trial = refuse
         argv = ["simulate", "--opensim-setup", str(SETUP), "--json", "--plots", str(plots)]
         argv += ["--starts", "1", "--max-iterations", "4"]
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             code = cli.main(argv)
     finally:
-        humanbody.trial.gait.load_winter, humanbody.io.winter.load_winter_trial = saved
-        humanbody.trial.trajectory.load_winter = saved[0]
+        humanbody.io.winter_tables.load_winter, humanbody.io.winter.load_winter_trial = saved
+        humanbody.io.winter.load_winter = saved[0]
     assert code == 0, err.getvalue()
     return json.loads(out.getvalue()), plots
 

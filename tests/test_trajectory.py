@@ -5,10 +5,12 @@ import pinocchio as pin
 import pytest
 
 from humanbody.exceptions import InputError
+from humanbody.io.winter import winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.gait import load_winter, shift_half_stride
-from humanbody.trial.trajectory import resample_trajectory, winter_stride_trajectory
+from humanbody.trial.cycle import shift_half_stride
+from humanbody.trial.trajectory import resample_trajectory
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,8 @@ from humanbody.exceptions import DataError, InputError
 from humanbody.io.winter import load_winter_trial
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.types import FootPose, FootReaction, Trial, detect_foot_events
+from humanbody.trial.foot_events import detect_foot_events
+from humanbody.trial.record import FootPose, FootReaction, Trial
 
 
 def _pulse_force(time_s, on_s, off_s, peak_N=700.0):
@@ -136,7 +137,7 @@ def test_relative_cop_is_invariant_to_where_the_measured_foot_was(winter):
     change them. Relative to a measured foot at the model's own pose, the point is the
     world CoP again: 1e-9 N·m is rounding of ~1e2 N·m sums."""
     body, trial = winter
-    from humanbody.dynamics.inverse import compute_stride_kinematics
+    from humanbody.dynamics.stride_kinematics import compute_stride_kinematics
 
     kin = compute_stride_kinematics(body, trial.trajectory, left_foot="model", periodic=False)
     own = {}

@@ -14,11 +14,11 @@ from humanbody.cli import simulate as cli_simulate
 from humanbody.contact.law import ContactParams
 from humanbody.dynamics.forward import PassiveJoint
 from humanbody.exceptions import FitError, InputError
-from humanbody.io.winter import load_winter_trial
+from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
-from humanbody.trial.gait import ROSE_GAMBLE_PHASES, load_winter
-from humanbody.trial.trajectory import winter_stride_trajectory
+from humanbody.trial.phases import ROSE_GAMBLE_PHASES
 from humanbody.underactuated.fit import (
     ROLES,
     STRIDE_ROLES,

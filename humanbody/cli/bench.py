@@ -485,10 +485,10 @@ def _gait_measurements(settings: _Settings, notes: list[str]) -> tuple[dict, dic
         from ..compare import winter_reference
         from ..dynamics.inverse import inverse_dynamics
         from ..dynamics.tuning import fit_contact
+        from ..io.winter import winter_stride_trajectory
+        from ..io.winter_tables import load_winter
         from ..model.load import load_model
         from ..model.subjects import winter_subject
-        from ..trial.gait import load_winter
-        from ..trial.trajectory import winter_stride_trajectory
     except ImportError as error:
         notes.append(f"inverse dynamics and contact tuning not available: {error}")
         return {}, {}

@@ -228,10 +228,10 @@ def add_tune_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _setup(args: argparse.Namespace):
     from ..compare import winter_reference
+    from ..io.winter import winter_stride_trajectory
+    from ..io.winter_tables import load_winter
     from ..model.load import load_model
     from ..model.subjects import winter_subject
-    from ..trial.gait import load_winter
-    from ..trial.trajectory import winter_stride_trajectory
 
     gait = load_winter()
     body = load_model(winter_subject(bsip=args.bsip))
@@ -515,7 +515,7 @@ def _run_trial_tune(args: argparse.Namespace) -> int:
 def run_tune(args: argparse.Namespace) -> int:
     """Run ``humanbody tune``; returns the exit code."""
     from ..compare import plot_ground_reactions, plot_tradeoff
-    from ..dynamics.tuning import fit_contact, fit_tradeoff
+    from ..dynamics.tuning import ContactFitOptions, fit_contact, fit_tradeoff
 
     if args.bsip == "model" and args.opensim_setup is None:
         raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
@@ -524,7 +524,9 @@ def run_tune(args: argparse.Namespace) -> int:
     folder = _plot_dir(args.plots)
     gait, body, trajectory, reference = _setup(args)
     options = _fit_options(args)
-    fit = fit_contact(body, trajectory, reference, **options)
+    left_foot = options.pop("left_foot")
+    fit_options = ContactFitOptions(**options)
+    fit = fit_contact(body, trajectory, reference, fit_options, left_foot=left_foot)
     document = {
         "params": _params_of(fit.params, fit.sole_offsets_m),
         "metrics": dict(fit.metrics),
@@ -532,8 +534,9 @@ def run_tune(args: argparse.Namespace) -> int:
     }
     fits = []
     if args.tradeoff is not None:
-        options.pop("moment_weight")
-        fits = fit_tradeoff(body, trajectory, reference, args.tradeoff, **options)
+        fits = fit_tradeoff(
+            body, trajectory, reference, args.tradeoff, fit_options, left_foot=left_foot
+        )
         document["tradeoff"] = [
             {"moment_weight": f.moment_weight, "metrics": dict(f.metrics)} for f in fits
         ]
@@ -569,11 +572,10 @@ def run_inverse(args: argparse.Namespace) -> int:
     """Run ``humanbody inverse``; returns the exit code."""
     from ..compare import compute_metrics, plot_ground_reactions, plot_joint_torques
     from ..dynamics.inverse import inverse_dynamics
-    from ..dynamics.tuning import fit_contact
-    from ..io.winter import load_winter_trial
+    from ..dynamics.tuning import ContactFitOptions, fit_contact
+    from ..io.winter import load_winter_trial, winter_stride_trajectory
     from ..model.load import load_model
     from ..model.subjects import winter_subject
-    from ..trial.trajectory import winter_stride_trajectory
 
     if args.bsip == "model" and args.opensim_setup is None:
         raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
@@ -601,7 +603,11 @@ def run_inverse(args: argparse.Namespace) -> int:
         contact, offsets = _read_params(args.params)
         fit = None
     else:
-        fit = fit_contact(body, trajectory, reference, **_fit_options(args))
+        options = _fit_options(args)
+        left_foot = options.pop("left_foot")
+        fit = fit_contact(
+            body, trajectory, reference, ContactFitOptions(**options), left_foot=left_foot
+        )
         contact, offsets = fit.params, fit.sole_offsets_m
     result = inverse_dynamics(
         body, trajectory, contact, sole_offsets_m=offsets, left_foot=args.left_foot

@@ -1,7 +1,7 @@
 """The ``humanbody replay`` subcommand: show a walk in meshcat, live or as an HTML file.
 
 Motions (``--motion``): ``winter``, Winter's recorded stride
-([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory])
+([`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory])
 with his measured ground reactions
 as arrows ([`replay_from_inverse`][humanbody.replay.scene.replay_from_inverse]), the
 default for

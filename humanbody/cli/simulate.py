@@ -180,14 +180,20 @@ def _contact(args, body, trajectory, trial, config, contact_source):
     else:
         try:
             from ..compare import winter_reference
-            from ..dynamics.tuning import fit_contact
-            from ..trial.gait import load_winter
+            from ..dynamics.tuning import ContactFitOptions, fit_contact
+            from ..io.winter_tables import load_winter
         except ImportError as error:
             raise InputError(
                 f"--contact fitted needs humanbody.dynamics.tuning: {error}"
             ) from error
         reference = winter_reference(load_winter(), trajectory)
-        tuned = fit_contact(body, trajectory, reference, friction=False, left_foot="shifted_right")
+        tuned = fit_contact(
+            body,
+            trajectory,
+            reference,
+            ContactFitOptions(friction=False),
+            left_foot="shifted_right",
+        )
     p = tuned.params
     contact = ContactParams(
         p.K_x_N_per_m,
@@ -271,9 +277,9 @@ def compute_simulation(args: argparse.Namespace, progress=None) -> SimulationRun
         bsip = bsip or "dumas2007"
         loaded = load_opensim_trial(setup, bsip=bsip)
     else:
+        from ..io.winter import winter_stride_trajectory
+        from ..io.winter_tables import load_winter
         from ..model.subjects import winter_subject
-        from ..trial.gait import load_winter
-        from ..trial.trajectory import winter_stride_trajectory
 
         # Winter's stride: trial None, the underactuated module loads it.
         body = load_model(winter_subject())

@@ -1,4 +1,4 @@
-"""An OpenSim inverse-dynamics setup as a [`Trial`][humanbody.trial.types.Trial].
+"""An OpenSim inverse-dynamics setup as a [`Trial`][humanbody.trial.record.Trial].
 
 From the setup file
 ([`read_inverse_dynamics_setup`][humanbody.io.opensim_setup.read_inverse_dynamics_setup]) the
@@ -17,7 +17,7 @@ loader reads what OpenSim's ``InverseDynamicsTool`` reads, and prepares it the s
    ([`landmarks`][humanbody.trial.landmarks]);
 3. the ExternalLoads' force, centre of pressure and free moment on each foot, in ground,
    sampled at the coordinates' times (linear interpolation of the plates' own rate), each
-   reaction relative to the measured foot ([`FootPose`][humanbody.trial.types.FootPose]); each
+   reaction relative to the measured foot ([`FootPose`][humanbody.trial.record.FootPose]); each
    foot's events from its own vertical force at the plates' rate (threshold 20 N);
 4. on a treadmill (the feet move backwards while flat on the belts), everything is
    expressed in the frame moving with the belts: a Galilean change of frame, which leaves
@@ -50,21 +50,18 @@ from ..model.anthropometry import (
 )
 from ..model.load import load_model
 from ..trial.filtering import lowpass_like_opensim
+from ..trial.foot_events import (
+    DEFAULT_EVENT_THRESHOLD_N,
+    DEFAULT_MIN_PHASE_S,
+    detect_foot_events,
+)
 from ..trial.landmarks import (
     compute_foot_geometry,
     compute_segment_lengths,
     compute_segment_pitches,
     trajectory_from_landmarks,
 )
-from ..trial.types import (
-    DEFAULT_EVENT_THRESHOLD_N,
-    DEFAULT_MIN_PHASE_S,
-    SIDES,
-    FootPose,
-    FootReaction,
-    Trial,
-    detect_foot_events,
-)
+from ..trial.record import SIDES, FootPose, FootReaction, Trial
 from .opensim_model import compute_osim_inertials, compute_osim_poses, read_osim_info
 from .opensim_setup import (
     InverseDynamicsSetup,

@@ -56,7 +56,7 @@ def winter_subject(bsip: str = "dumas2007") -> Subject:
         bsip: ``"dumas2007"`` (default) or ``"winter1990"`` for Winter's own leg segment
             parameters (see [`Subject`][humanbody.model.anthropometry.Subject]).
     """
-    from ..trial.gait import load_winter
+    from ..io.winter_tables import load_winter
 
     gait = load_winter()
     markers = gait.markers_m

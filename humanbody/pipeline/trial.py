@@ -1,7 +1,7 @@
 """Inverse dynamics and contact tuning of a recorded trial, with their metrics.
 
 The functions here are what ``humanbody inverse --opensim-setup`` and ``humanbody tune
---opensim-setup`` run; they take any [`Trial`][humanbody.trial.types.Trial].
+--opensim-setup`` run; they take any [`Trial`][humanbody.trial.record.Trial].
 
 Metrics of the joint moments (against the trial's reference moments) use the keys of
 [`compute_metrics`][humanbody.compare.compute_metrics]:
@@ -27,10 +27,11 @@ import numpy as np
 from .._validate import one_of
 from ..compare import GaitReference, pearson_r, rmse
 from ..contact.law import ContactParams
-from ..dynamics.inverse import InverseDynamicsResult, compute_stride_kinematics, inverse_dynamics
+from ..dynamics.inverse import InverseDynamicsResult, inverse_dynamics
+from ..dynamics.stride_kinematics import compute_stride_kinematics
 from ..exceptions import InputError
 from ..model.load import GRAVITY_M_S2, BodyModel, load_model
-from ..trial.types import SIDES, Trial
+from ..trial.record import SIDES, Trial
 
 __all__ = [
     "TrialInverse",
@@ -248,7 +249,7 @@ def tune_trial_contact(trial: Trial, *, body: BodyModel | None = None, **options
     """Tune the soft contact ([`fit_contact`][humanbody.dynamics.tuning.fit_contact]) against a
     trial's measured
     reactions, both feet on their own motion; ``options`` go to ``fit_contact``."""
-    from ..dynamics.tuning import fit_contact
+    from ..dynamics.tuning import ContactFitOptions, fit_contact
 
     body = _body(trial, body)
     if options.get("moment_weight", 0.0) > 0.0 and trial.reference_moments_Nm is None:
@@ -259,7 +260,11 @@ def tune_trial_contact(trial: Trial, *, body: BodyModel | None = None, **options
     kinematics = compute_stride_kinematics(body, trial.trajectory, **flags)
     options.pop("left_foot", None)
     fit = fit_contact(
-        body, trial.trajectory, trial_reference(trial), kinematics=kinematics, **options
+        body,
+        trial.trajectory,
+        trial_reference(trial),
+        ContactFitOptions(**options),
+        kinematics=kinematics,
     )
     metrics = compute_trial_grf_metrics(fit.result, trial)
     if trial.reference_moments_Nm is not None:
@@ -292,9 +297,9 @@ def winter_tuned_contact() -> tuple[ContactParams, np.ndarray, float]:
     packaged data alone."""
     from ..compare import winter_reference
     from ..dynamics.tuning import fit_contact
+    from ..io.winter import winter_stride_trajectory
+    from ..io.winter_tables import load_winter
     from ..model.subjects import winter_subject
-    from ..trial.gait import load_winter
-    from ..trial.trajectory import winter_stride_trajectory
 
     gait = load_winter()
     subject = winter_subject()

@@ -15,7 +15,7 @@ metatarsophalangeal joint, and the pelvis's pitch.
   turns. The model's hip is their midpoint, and each leg hangs from it at its own measured
   angles, so each leg's chain is displaced by half the hips' separation (reported as
   ``hip_separation_m``); the measured reactions are applied relative to the measured feet
-  ([`FootPose`][humanbody.trial.types.FootPose]), so the lever arms about the joints do not carry
+  ([`FootPose`][humanbody.trial.record.FootPose]), so the lever arms about the joints do not carry
   that displacement.
 * **Lengths.** Thigh and shank lengths are the medians over the frames of the projected
   joint-centre distances, so that the planar chain reaches where the projected joints

@@ -66,7 +66,7 @@ spring, both feet in contact, the trunk PD shared by the stance hips) over a gro
 (``_fit_by_stages``); see ``docs/forward.md``.
 
 Angles are compared with the model's reference trajectory
-([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory]:
+([`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory]:
 joint angles from Winter's A.3
 segment angles, the pelvis pitch symmetrised over the half stride), torques with Winter's
 A.5 moments (the right leg; the left leg's are the right's half a stride later). The
@@ -74,7 +74,7 @@ paper's figure 6 compares with Chapman (2008), which is not available here.
 
 **Any trial.** Everything above that is Winter's (the measured reactions of the initial
 guess and of the nominal ground, the stride's stance gates, the moments of the metrics) is
-read from a [`Trial`][humanbody.trial.types.Trial] (``trial=``); without one the functions load
+read from a [`Trial`][humanbody.trial.record.Trial] (``trial=``); without one the functions load
 Winter's stride ([`load_winter_trial`][humanbody.io.winter.load_winter_trial]),
 and only then.
 [`trial_single_support`][humanbody.underactuated.fit.trial_single_support] places a trial's own
@@ -114,9 +114,10 @@ from ..dynamics.forward import (
 )
 from ..exceptions import FitError, InputError, SimulationError
 from ..model.load import GRAVITY_M_S2, BodyModel
-from ..trial.gait import ROSE_GAMBLE_PHASES, WinterGait
+from ..trial.phases import ROSE_GAMBLE_PHASES
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
+from ..trial.winter_gait import WinterGait
 
 __all__ = [
     "ROLES",
@@ -596,8 +597,8 @@ def _winter_trial(body: BodyModel, gait: WinterGait | None = None) -> Trial:
 
 def _resolve_trial(body: BodyModel, trial: object, gait: object = None) -> Trial:
     """The trial to compare with: the one given, else Winter's stride (loaded now). A
-    [`WinterGait`][humanbody.trial.gait.WinterGait] (as ``gait=`` or in place of the trial) is
-    still
+    [`WinterGait`][humanbody.trial.winter_gait.WinterGait] (as ``gait=`` or in place of the trial)
+    is still
     taken, with a `DeprecationWarning`, as ``load_winter_trial(body, gait)``."""
     if isinstance(trial, WinterGait):
         trial, gait = None, trial if gait is None else gait
@@ -1565,7 +1566,7 @@ def evaluate_underactuated(
     Args:
         body: The planar model.
         trajectory: The reference motion: Winter's stride
-            ([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory])
+            ([`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory])
             or a trial's
             ([`trial_single_support`][humanbody.underactuated.fit.trial_single_support]).
         params: The parameters (e.g. ``fit_underactuated(...).params``).
@@ -1633,7 +1634,7 @@ def fit_underactuated(
     Args:
         body: The planar model.
         trajectory: The reference motion: Winter's stride
-            ([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory])
+            ([`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory])
             or a trial's
             ([`trial_single_support`][humanbody.underactuated.fit.trial_single_support]).
         config: The configuration; default the paper's (with the trunk PD).
@@ -1892,7 +1893,7 @@ def plot_angles(
         trajectory: The reference motion.
         path: The PNG to write.
         trial: The trial (for the measured ground reaction); default Winter's stride. A
-            [`WinterGait`][humanbody.trial.gait.WinterGait] is still taken (deprecated).
+            [`WinterGait`][humanbody.trial.winter_gait.WinterGait] is still taken (deprecated).
 
     Returns:
         The path written.
@@ -2008,7 +2009,7 @@ def plot_torques(
         trajectory: The reference motion (the trial's samples).
         path: The PNG to write.
         trial: The trial; default Winter's stride. A
-            [`WinterGait`][humanbody.trial.gait.WinterGait] is still taken (deprecated).
+            [`WinterGait`][humanbody.trial.winter_gait.WinterGait] is still taken (deprecated).
 
     Returns:
         The path written.

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from humanbody.exceptions import DataError
-from humanbody.trial.gait import load_winter
+from humanbody.io.winter_tables import load_winter
 
 DATA = Path(__file__).resolve().parents[1] / "humanbody" / "data" / "winter1990"
 

@@ -1,8 +1,8 @@
-"""Tests of humanbody.trial.gait: Winter's (1990) Appendix A loader, events, phases, stride
-helpers.
+"""Tests of humanbody.io.winter_tables: Winter's (1990) Appendix A loader, the facts its
+tables must satisfy, and what a malformed copy raises.
 
-References are analytic (sines, linear functions, rounding bounds) or identities that the
-published tables must satisfy; the documented facts come from humanbody/data/README.md.
+References are analytic (rounding bounds) or identities that the published tables must
+satisfy; the documented facts come from humanbody/data/README.md.
 """
 
 from __future__ import annotations
@@ -15,19 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from humanbody.exceptions import DataError, InputError
-from humanbody.trial.gait import (
-    PHASE_NAMES,
-    ROSE_GAMBLE_PHASES,
-    GaitEvents,
-    GaitPhases,
-    compute_cycle_pct,
-    load_csv_columns,
-    load_winter,
-    phase_mask,
-    resample_cycle,
-    shift_half_stride,
-)
+from humanbody.exceptions import DataError
+from humanbody.io.winter_tables import load_csv_columns, load_winter
 
 G = 9.81  # [m/s²], the project's gravity
 DT_S = 1.0 / 69.9
@@ -75,81 +64,6 @@ def test_events_agree_with_the_derived_events_file(gait):
     stance = float(rows["stance fraction"]["stride_pct"])
     assert gait.events.stance_pct == pytest.approx(stance, abs=0.005)
     assert stance == pytest.approx(60.87, abs=1e-9)
-
-
-def test_cycle_pct_and_stride_slice(gait):
-    pct = gait.cycle_pct
-    assert pct[27] == 0.0  # frame 28
-    assert pct[96] == pytest.approx(100.0, abs=1e-12)  # frame 97
-    np.testing.assert_allclose(np.diff(pct), 100.0 / 69.0, rtol=1e-12)
-    assert np.all(pct[:27] < 0.0) and np.all(pct[97:] > 100.0)
-    frames = gait.frame[gait.stride_slice]
-    assert (frames[0], frames[-1], frames.size) == (28, 97, 70)
-    assert np.diff(gait.time_s[gait.stride_slice]).size == 69
-    np.testing.assert_allclose(compute_cycle_pct([28.0, 62.5, 97.0], gait.events), [0, 50, 100])
-
-
-def test_gait_events_validation():
-    with pytest.raises(InputError, match="two heel contacts"):
-        GaitEvents((28,), (70,))
-    with pytest.raises(InputError, match="no toe-off between"):
-        GaitEvents((28, 97), (1, 100))
-    with pytest.raises(InputError, match="strictly increasing"):
-        GaitEvents((97, 28), (70,))
-
-
-# --- phases -----------------------------------------------------------------------------
-
-
-def test_rose_gamble_phase_fractions():
-    # Half-open intervals on a 0.001 % grid: each duration is hit to one grid step.
-    grid = np.linspace(0.0, 100.0, 100_001)[:-1]
-    expected = {
-        "stance": 62.0,
-        "swing": 38.0,
-        "double_support": 24.0,
-        "first_double_support": 12.0,
-        "single_support": 38.0,
-        "second_double_support": 12.0,
-    }
-    for phase in PHASE_NAMES:
-        share = 100.0 * ROSE_GAMBLE_PHASES.mask(grid, phase).mean()
-        assert share == pytest.approx(expected[phase], abs=2e-3), phase
-    assert ROSE_GAMBLE_PHASES.double_support_pct == pytest.approx(24.0)
-
-
-@pytest.mark.parametrize("phases", [ROSE_GAMBLE_PHASES, GaitPhases("x", 10.0, 50.0, 60.0)])
-def test_phases_partition_the_cycle(phases):
-    pct = np.linspace(-150.0, 250.0, 4001)
-    parts = [phase_mask(phases, pct, p) for p in PHASE_NAMES[3:]] + [phases.mask(pct, "swing")]
-    np.testing.assert_array_equal(np.sum(parts, axis=0), 1)
-    np.testing.assert_array_equal(phases.mask(pct, "stance"), np.any(parts[:3], axis=0))
-    np.testing.assert_array_equal(phases.mask(pct, "double_support"), parts[0] | parts[2])
-
-
-def test_measured_phases_by_half_stride_symmetry(gait):
-    phases = gait.measured_phases
-    assert phases.toe_off_pct == pytest.approx(100.0 * 42 / 69, abs=1e-12)
-    assert phases.opposite_heel_contact_pct == 50.0
-    assert phases.opposite_toe_off_pct == pytest.approx(100.0 * 42 / 69 - 50.0, abs=1e-12)
-    assert phases.opposite_toe_off_pct == pytest.approx(10.87, abs=0.005)  # README rounding
-
-
-def test_stance_mask_is_where_the_force_plate_is_loaded(gait):
-    # Frames 1..96: the stance mask over the measured timing must coincide with a nonzero
-    # vertical GRF (first at frame 28, last at 69). Frame 97 starts the next stance, which
-    # missed the force plate, so it is left out. Frame 1 (−39.1 %) wraps to toe-off.
-    stance = gait.measured_phases.mask(gait.cycle_pct, "stance")
-    np.testing.assert_array_equal(stance[:96], gait.reactions.force_plate_loaded[:96])
-
-
-def test_gait_phases_validation():
-    with pytest.raises(InputError, match="opposite_toe_off_pct <"):
-        GaitPhases("bad", 50.0, 12.0, 62.0)
-    with pytest.raises(InputError, match="toe_off_pct"):
-        GaitPhases("bad", 12.0, 50.0, 120.0)
-    with pytest.raises(InputError, match="phase"):
-        ROSE_GAMBLE_PHASES.mask([0.0], "flight")
 
 
 # --- identities of the published tables -------------------------------------------------
@@ -266,124 +180,6 @@ def test_arrays_and_mappings_are_read_only(gait):
         gait.markers_m["hip"] = np.zeros((106, 2))
     with pytest.raises(AttributeError):
         gait.body_mass_kg = 60.0
-
-
-# --- shift_half_stride ------------------------------------------------------------------
-
-N_STRIDE = 70  # Winter's stride: frames 28..97, 69 intervals
-PHASE = np.linspace(0.0, 1.0, N_STRIDE)
-SINE = np.sin(2.0 * np.pi * PHASE)
-# Periodic cubic spline interpolation error of a unit sine: (5/384)·h⁴·max|f⁗| with
-# h = 1/69 of a period and f⁗ = (2π)⁴ → 8.9e-7 per interpolation.
-SPLINE_ERROR = 5.0 / 384.0 * (2.0 * np.pi / 69.0) ** 4
-
-
-def test_spline_shift_half_stride_of_a_sine_is_its_negative():
-    assert SPLINE_ERROR == pytest.approx(8.9e-7, rel=0.01)
-    np.testing.assert_allclose(shift_half_stride(SINE), -SINE, rtol=0, atol=SPLINE_ERROR)
-
-
-def test_spline_shift_twice_is_the_identity():
-    # Two interpolations: the second interpolates the first result (off by ≤ SPLINE_ERROR,
-    # amplified by at most the cubic-spline Lebesgue constant ~1.55) plus its own error.
-    twice = shift_half_stride(shift_half_stride(SINE))
-    np.testing.assert_allclose(twice, SINE, rtol=0, atol=2.6 * SPLINE_ERROR)
-    # One full-stride shift lands back on the samples: identity to float rounding.
-    np.testing.assert_allclose(shift_half_stride(SINE, fraction=1.0), SINE, atol=1e-12)
-
-
-def test_linear_shift_twice_is_a_known_attenuation():
-    # At half-sample offsets linear interpolation averages two neighbours: one shift gives
-    # −sin(·)·cos(π/69), two give sin(·)·cos²(π/69), exactly (to float rounding).
-    damping = math.cos(math.pi / 69.0)
-    once = shift_half_stride(SINE, method="linear")
-    np.testing.assert_allclose(once, -damping * SINE, atol=1e-12)
-    twice = shift_half_stride(once, method="linear")
-    np.testing.assert_allclose(twice, damping**2 * SINE, atol=1e-12)
-
-
-def test_shift_direction_is_forward_in_the_cycle():
-    # The result at phase s is the input at s + fraction: sin(2π(s + ¼)) = cos(2πs).
-    quarter = shift_half_stride(SINE, fraction=0.25)
-    np.testing.assert_allclose(quarter, np.cos(2.0 * np.pi * PHASE), atol=SPLINE_ERROR)
-
-
-def test_detrend_keeps_the_progression_in_place():
-    # A marker x = stride progression + periodic sway: only the sway is shifted.
-    ramp = 0.3 + 1.414 * PHASE
-    signal = np.column_stack([ramp + 0.05 * SINE, SINE])
-    shifted = shift_half_stride(signal)
-    assert shifted.shape == signal.shape
-    np.testing.assert_allclose(shifted[:, 0], ramp - 0.05 * SINE, atol=0.05 * SPLINE_ERROR)
-    np.testing.assert_allclose(shifted[:, 1], -SINE, atol=SPLINE_ERROR)
-
-
-def test_without_detrend_the_first_sample_closes_the_period():
-    broken = SINE.copy()
-    broken[-1] = 7.0  # e.g. a GRF sample missing from the force plate
-    np.testing.assert_allclose(
-        shift_half_stride(broken, detrend=False), shift_half_stride(SINE), atol=1e-12
-    )
-
-
-def test_shift_rejects_bad_input():
-    with pytest.raises(InputError, match="method"):
-        shift_half_stride(SINE, method="cubic")
-    with pytest.raises(InputError, match="at least 4"):
-        shift_half_stride([1.0, 2.0, 3.0])
-    with pytest.raises(InputError, match="finite"):
-        shift_half_stride(np.r_[SINE[:-1], np.nan])
-
-
-def test_left_hip_from_the_data(gait):
-    # At right heel contact the left leg is at mid-stride: its hip is extended while the
-    # right hip is flexed.
-    hip = gait.joints["hip"].theta_rad[gait.stride_slice]
-    left = shift_half_stride(hip)
-    assert left[0] < 0.0 < hip[0]
-    # With detrending, left[0] = hip(T/2) − (hip[-1] − hip[0])/2. hip(T/2) lies between
-    # samples 34 and 35; their mean differs from it by ≤ h²/8·max|α| (0.056° here).
-    closure = hip[-1] - hip[0]
-    curvature = DT_S**2 / 8.0 * np.max(np.abs(gait.joints["hip"].alpha_rad_s2))
-    assert left[0] == pytest.approx(hip[34:36].mean() - closure / 2.0, abs=curvature)
-
-
-# --- resample_cycle ---------------------------------------------------------------------
-
-
-def test_resample_cycle_is_exact_on_linear_functions():
-    rng = np.random.default_rng(1990)
-    pct = np.sort(np.r_[-10.0, 110.0, rng.uniform(-10.0, 110.0, 40)])
-    values = np.column_stack([2.5 - 0.03 * pct, 1.0 + 4.0 * pct])
-    out = resample_cycle(pct, values, n_points=51)
-    grid = np.linspace(0.0, 100.0, 51)
-    # Linear interpolation reproduces lines up to float rounding of values ~400.
-    np.testing.assert_allclose(
-        out, np.column_stack([2.5 - 0.03 * grid, 1.0 + 4.0 * grid]), rtol=0, atol=1e-12 * 400
-    )
-
-
-def test_resample_cycle_on_the_stride(gait):
-    s = gait.stride_slice
-    out = resample_cycle(gait.cycle_pct[s], gait.time_s[s])
-    # Time is linear in cycle percent: t = t_HC + T·pct/100.
-    expected = gait.time_s[27] + 69 * DT_S * np.linspace(0.0, 1.0, 101)
-    np.testing.assert_allclose(out, expected, atol=1e-12)
-    cop = resample_cycle(gait.cycle_pct[s], gait.reactions.cop_x_m[s])
-    # The NaN (off-plate) samples reach only grid points between or on them.
-    assert np.isfinite(cop[0]) and np.isnan(cop[-1])
-    assert np.all(np.isfinite(cop[: int(100 * 41 / 69) + 1]))
-
-
-def test_resample_cycle_rejects_bad_input():
-    with pytest.raises(InputError, match="cover 0 to 100"):
-        resample_cycle([10.0, 100.0], [1.0, 2.0])
-    with pytest.raises(InputError, match="increasing"):
-        resample_cycle([0.0, 50.0, 50.0, 100.0], [1.0, 2.0, 3.0, 4.0])
-    with pytest.raises(InputError, match="samples along axis 0"):
-        resample_cycle([0.0, 100.0], [1.0, 2.0, 3.0])
-    with pytest.raises(InputError, match="n_points"):
-        resample_cycle([0.0, 100.0], [1.0, 2.0], n_points=1)
 
 
 # --- malformed copies -------------------------------------------------------------------
@@ -513,24 +309,3 @@ def test_load_csv_columns_is_generic(tmp_path):
     assert table["label"].tolist() == ["x", ""]
     with pytest.raises(DataError, match=r"mine\.csv: missing column"):
         load_csv_columns(path, ["c_m"])
-
-
-@pytest.mark.parametrize("n_samples", [4, 70, 101])
-@pytest.mark.parametrize("fraction", [0.5, 0.25, 1.0])
-def test_spline_shift_is_the_periodic_cubic_spline(n_samples, fraction):
-    # The shift is applied as a cached linear map of the samples; it must be the periodic
-    # cubic spline itself, to rounding: 1e-12 on O(1) random data allows ~1e3 ulp for the
-    # different order of the same sums.
-    from scipy.interpolate import CubicSpline
-
-    rng = np.random.default_rng(7)
-    values = rng.normal(size=(n_samples, 3)) + np.linspace(0.0, 2.0, n_samples)[:, None]
-    phase = np.linspace(0.0, 1.0, n_samples)
-    for detrend in (True, False):
-        trend = values[0] + np.outer(phase, values[-1] - values[0]) if detrend else values[0]
-        periodic = values - trend
-        periodic[-1] = periodic[0]
-        spline = CubicSpline(phase, periodic, bc_type="periodic", axis=0)
-        expected = spline(np.mod(phase + fraction, 1.0)) + trend
-        shifted = shift_half_stride(values, fraction=fraction, detrend=detrend)
-        np.testing.assert_allclose(shifted, expected, rtol=0, atol=1e-12)

@@ -1,25 +1,21 @@
 """A recorded walking trial: the one type every algorithm takes, whatever the source.
 
-A [`Trial`][humanbody.trial.types.Trial] holds the planar model's motion
-([`Trajectory`][humanbody.trial.trajectory.Trajectory]:
-q, v, a with **both legs measured independently**), the subject it was built for, per foot
-the measured ground reaction in the world frame
-([`FootReaction`][humanbody.trial.types.FootReaction]: force, centre of pressure, free moment), the
-events of each foot ([`FootEvents`][humanbody.trial.types.FootEvents], heel strikes and toe-offs
-from that foot's vertical force) and, optionally, reference joint moments to compare with (e.g.
-OpenSim's own inverse dynamics of the same trial).
+A [`Trial`][humanbody.trial.record.Trial] holds the planar model's motion
+([`Trajectory`][humanbody.trial.trajectory.Trajectory]: q, v, a with **both legs measured
+independently**), the subject it was built for, per foot the measured ground reaction in the
+world frame ([`FootReaction`][humanbody.trial.record.FootReaction]: force, centre of pressure,
+free moment), the events of each foot ([`FootEvents`][humanbody.trial.foot_events.FootEvents],
+heel strikes and toe-offs from that foot's vertical force) and, optionally, reference joint
+moments to compare with (e.g. OpenSim's own inverse dynamics of the same trial).
 
-Loaders build it:
-[`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]
-from an OpenSim
-inverse-dynamics setup, `humanbody.winter.load_winter_trial` from Winter's (1990)
-Appendix A, [`Trial.from_arrays`][humanbody.trial.types.Trial.from_arrays] from a user's own
-arrays. Nothing downstream knows which.
+Loaders build it: [`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial] from an
+OpenSim inverse-dynamics setup, [`load_winter_trial`][humanbody.io.winter.load_winter_trial]
+from Winter's (1990) Appendix A, [`Trial.from_arrays`][humanbody.trial.record.Trial.from_arrays]
+from a user's own arrays. Nothing downstream knows which.
 
 Phases (per side, from both feet's events): *stance* while the foot is loaded, *swing*
-otherwise; *double support* while both feet are loaded, *single support* of a side while
-that foot alone is loaded. A *cycle* of a side runs from one of its heel strikes to the
-next.
+otherwise; *double support* while both feet are loaded, *single support* of a side while that
+foot alone is loaded. A *cycle* of a side runs from one of its heel strikes to the next.
 """
 
 from __future__ import annotations
@@ -30,31 +26,24 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .._validate import finite_array, nonnegative_float, one_of, positive_float, readonly_array
+from .._validate import finite_array, one_of, readonly_array
 from ..exceptions import DataError, InputError
 from ..model.anthropometry import Subject
+from .foot_events import (
+    DEFAULT_EVENT_THRESHOLD_N,
+    DEFAULT_MIN_PHASE_S,
+    FootEvents,
+    GaitCycle,
+    detect_foot_events,
+)
 from .trajectory import Trajectory
 
-__all__ = [
-    "DEFAULT_EVENT_THRESHOLD_N",
-    "DEFAULT_MIN_PHASE_S",
-    "PHASES",
-    "SIDES",
-    "FootEvents",
-    "FootPose",
-    "FootReaction",
-    "GaitCycle",
-    "Trial",
-    "detect_foot_events",
-]
+__all__ = ["PHASES", "SIDES", "FootPose", "FootReaction", "Trial"]
 
 SIDES = ("right", "left")
+"""The feet, in the order every per-side mapping lists them."""
 PHASES = ("stance", "swing", "double_support", "single_support")
-#: Vertical force [N] above which a foot is loaded: the usual force-plate threshold.
-DEFAULT_EVENT_THRESHOLD_N = 20.0
-#: Shortest contact or swing [s] that counts: shorter runs above or below the threshold are
-#: noise (a plate's ringing, a toe's brush), far shorter than any walking phase (≥ 0.1 s).
-DEFAULT_MIN_PHASE_S = 0.05
+"""The phases of [`Trial.phase_mask`][humanbody.trial.record.Trial.phase_mask]."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,139 +130,16 @@ class FootReaction:
 
 
 @dataclass(frozen=True, eq=False)
-class FootEvents:
-    """Heel strikes and toe-offs of one foot [s], each increasing.
-
-    Attributes:
-        heel_strike_s: Times the vertical force rose through the threshold.
-        toe_off_s: Times it fell through it.
-        threshold_N: The threshold used [N].
-        initially_loaded: Whether the foot was loaded at the record's first sample (it
-            tells a foot loaded throughout from one never loaded, both without events).
-    """
-
-    heel_strike_s: np.ndarray
-    toe_off_s: np.ndarray
-    threshold_N: float = DEFAULT_EVENT_THRESHOLD_N
-    initially_loaded: bool = False
-
-    def __post_init__(self) -> None:
-        for name in ("heel_strike_s", "toe_off_s"):
-            times = finite_array(name, getattr(self, name), (None,))
-            if np.any(np.diff(times) <= 0.0):
-                raise InputError(f"{name} must be increasing, got {times.tolist()}")
-            object.__setattr__(self, name, readonly_array(times))
-        object.__setattr__(
-            self, "threshold_N", nonnegative_float("threshold_N", self.threshold_N, "N")
-        )
-
-    def stance_intervals(self, start_s: float, end_s: float) -> tuple[tuple[float, float], ...]:
-        """The loaded intervals within [start_s, end_s], from the events alone (a foot
-        loaded before its first event or after its last is loaded to the edge)."""
-        changes = sorted(
-            [(t, "hs") for t in self.heel_strike_s] + [(t, "to") for t in self.toe_off_s]
-        )
-        if not changes:
-            return ((start_s, end_s),) if self.initially_loaded else ()
-        # Loaded at the start when the first event is a toe-off.
-        loaded = changes[0][1] == "to"
-        intervals, begin = [], start_s if loaded else None
-        for t, kind in changes:
-            if kind == "hs" and begin is None:
-                begin = t
-            elif kind == "to" and begin is not None:
-                intervals.append((max(begin, start_s), min(t, end_s)))
-                begin = None
-        if begin is not None:
-            intervals.append((max(begin, start_s), end_s))
-        return tuple((a, b) for a, b in intervals if b > a)
-
-
-@dataclass(frozen=True)
-class GaitCycle:
-    """One cycle of a side: heel strike to the next heel strike of the same foot [s].
-
-    Attributes:
-        side: ``"right"`` or ``"left"``.
-        start_s: The heel strike that opens it.
-        end_s: The next heel strike.
-        toe_off_s: The toe-off between them, or NaN if none was seen.
-    """
-
-    side: str
-    start_s: float
-    end_s: float
-    toe_off_s: float
-
-
-def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
-    """Index ranges [start, end) of the True runs of a boolean array."""
-    edges = np.flatnonzero(np.diff(np.r_[0, mask.astype(np.int8), 0]))
-    return [(int(a), int(b)) for a, b in zip(edges[::2], edges[1::2], strict=True)]
-
-
-def detect_foot_events(
-    time_s: object,
-    vertical_force_N: object,
-    *,
-    threshold_N: float = DEFAULT_EVENT_THRESHOLD_N,
-    min_duration_s: float = DEFAULT_MIN_PHASE_S,
-) -> FootEvents:
-    """Heel strikes and toe-offs of one foot from its vertical ground reaction.
-
-    The foot is loaded while the force exceeds ``threshold_N``. Loaded runs shorter than
-    ``min_duration_s`` are dropped as noise, then unloaded gaps shorter than it are closed,
-    so that a plate's ringing or a brief dropout makes no event. Each remaining edge that
-    lies inside the record is an event, timed where the force crosses the threshold
-    (linear interpolation between the two samples around the crossing).
-
-    Args:
-        time_s: Sample times [s], (n,), strictly increasing.
-        vertical_force_N: The foot's vertical force [N], (n,).
-        threshold_N: Contact threshold [N] (> 0).
-        min_duration_s: Shortest contact or swing that counts [s] (≥ 0).
-
-    Returns:
-        The events; a contact that is already on at the first sample has no heel strike,
-        one still on at the last has no toe-off.
-    """
-    time = finite_array("time_s", time_s, (None,))
-    force = finite_array("vertical_force_N", vertical_force_N, time.shape)
-    if time.shape[0] < 2 or np.any(np.diff(time) <= 0.0):
-        raise InputError("time_s must hold at least 2 strictly increasing times")
-    threshold = positive_float("threshold_N", threshold_N, "N")
-    shortest = nonnegative_float("min_duration_s", min_duration_s, "s")
-    loaded = force > threshold
-
-    def duration(a: int, b: int) -> float:
-        return float(time[min(b, len(time) - 1)] - time[a])
-
-    for value, keep in ((True, False), (False, True)):
-        # First drop short loaded runs, then fill short unloaded gaps (not at the edges).
-        runs = _runs(loaded if value else ~loaded)
-        for a, b in runs:
-            at_edge = a == 0 or b == len(loaded)
-            if duration(a, b) < shortest and (value or not at_edge):
-                loaded[a:b] = keep
-
-    def crossing(i: int) -> float:
-        # The force crosses the threshold between samples i − 1 and i.
-        f0, f1 = force[i - 1], force[i]
-        fraction = 0.5 if f1 == f0 else float(np.clip((threshold - f0) / (f1 - f0), 0.0, 1.0))
-        return float(time[i - 1] + fraction * (time[i] - time[i - 1]))
-
-    strikes, offs = [], []
-    for a, b in _runs(loaded):
-        if a > 0:
-            strikes.append(crossing(a))
-        if b < len(loaded):
-            offs.append(crossing(b))
-    return FootEvents(np.array(strikes), np.array(offs), threshold, bool(loaded[0]))
-
-
-@dataclass(frozen=True, eq=False)
 class Trial:
     """A recorded trial, ready for the algorithms (module docstring).
+
+    Examples:
+        >>> from humanbody.io.winter import load_winter_trial
+        >>> trial = load_winter_trial()
+        >>> trial.n_samples, round(trial.body_mass_kg, 1)
+        (70, 56.7)
+        >>> [round(t, 3) for t in trial.single_support_window("right")]
+        [0.107, 0.494]
 
     Attributes:
         name: A label for reports and file names.

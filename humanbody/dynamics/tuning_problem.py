@@ -1,0 +1,350 @@
+"""The contact tuning's least-squares problem: linear in K and D once the sole points sit.
+
+Variable projection: once the 4 sole points are placed in the foot SCS, the contact intervals
+and the touchdown anchors are fixed and the pure anchored law is linear in (K_x, D_x) and (K_y,
+D_y) (as in [`contact_force_basis`][humanbody.contact.law.contact_force_basis]; for a power-law
+vertical spring of fixed exponent n, K_y's regressor is δ₀·(δ/δ₀)ⁿ); so are the joint torques
+and the root residual, by the linearity of RNEA in the external forces (τ = τ₀ − Σ Jᵀf).
+[`ContactFitProblem`][humanbody.dynamics.tuning_problem.ContactFitProblem] builds those rows
+and solves the inner non-negative least squares for given points;
+[`nonnegative_costs`][humanbody.dynamics.tuning_problem.nonnegative_costs] solves the same
+4-variable problem in closed form for a batch of candidates. The search over the points is
+[`tuning_search`][humanbody.dynamics.tuning_search]'s, the fit
+[`tuning`][humanbody.dynamics.tuning]'s.
+
+Objective (all samples of the stride but the closing one):
+``(1 − w)·mean((ΔF/BW)²) + w·mean((Δτ/m)²) + w_root·mean((R/BW)² + (M/m)²)`` with ΔF the
+ground-reaction errors of both feet (x and y), Δτ the right ankle, knee and hip torque errors
+against Winter's moments, R, M the root residual force and moment; BW body weight, m body mass.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from scipy.optimize import nnls
+
+from ..compare import GaitReference
+from ..contact.law import DEFAULT_REFERENCE_DEPTH_M, _power_spring, _vertical_law
+from ..exceptions import InputError
+from .stride_kinematics import FOOT_SIDES, StrideKinematics
+
+__all__ = ["JOINTS", "ContactFitProblem", "nonnegative_costs"]
+
+JOINTS = ("ankle", "knee", "hip")
+"""The right-leg joints whose torques enter the objective."""
+# Passes of the clamp (unloaded points out) in the inner problem, at most.
+_MAX_CLAMP_PASSES = 6
+
+
+class ContactFitProblem:
+    """The tuning's weighted least-squares problem on one motion: kinematics and targets.
+
+    Rows: the ground reactions of both feet (x and y), the right ankle, knee and hip torques
+    (when ``moment_weight`` > 0) and the root residual (when ``root_weight`` > 0) on the
+    reference's fit samples, each block scaled so that the squared residual is the
+    objective (module docstring). Every sole point contributes additively to every row, so
+    the rows are built per point, shape (n_points, n_rows, 4) over [K_x, D_x, K_y, D_y], and
+    summed: the same code serves the 4 points of a candidate sole and a grid of candidate
+    points ([`tuning_search`][humanbody.dynamics.tuning_search]).
+    [`solve_local`][humanbody.dynamics.tuning_problem.ContactFitProblem.solve_local] is the
+    inner problem for given points; ``n_evaluations`` counts the objective evaluations.
+
+    Examples:
+        >>> from humanbody.compare import winter_reference
+        >>> from humanbody.dynamics.stride_kinematics import compute_stride_kinematics
+        >>> from humanbody.io.winter import winter_stride_trajectory
+        >>> from humanbody.io.winter_tables import load_winter
+        >>> from humanbody.model.load import load_model
+        >>> from humanbody.model.subjects import winter_subject
+        >>> gait, body = load_winter(), load_model(winter_subject())
+        >>> stride = winter_stride_trajectory(body, gait)
+        >>> kin = compute_stride_kinematics(body, stride, left_foot="shifted_right")
+        >>> tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
+        >>> problem = ContactFitProblem(kin, winter_reference(gait, stride), tau_free, 0.0, 0.0)
+        >>> depth = np.array([0.0, -0.035])  # the sole at Winter's floor, about
+        >>> cost, kd = problem.solve_local(problem.nominal + depth)
+        >>> bool(cost < 0.1), bool(kd[2] > 0.0), problem.n_evaluations
+        (True, True, 1)
+
+    Args:
+        kin: The motion's kinematics.
+        reference: Winter's reactions and moments on its samples.
+        tau_free: Right ankle, knee and hip (``JOINTS``) → ``pin.rnea`` without contact
+            [N·m], (n,).
+        moment_weight: Weight w in [0, 1] of the torque rows against the reactions.
+        root_weight: Weight (>= 0) of the root residual's rows.
+        horizontal_weight: Weight in [0, 1] of the horizontal reaction's rows.
+        vertical_exponent: Exponent n of the vertical spring (1: the paper's linear law).
+    """
+
+    def __init__(
+        self,
+        kin: StrideKinematics,
+        reference: GaitReference,
+        tau_free: Mapping[str, np.ndarray],
+        moment_weight: float,
+        root_weight: float,
+        horizontal_weight: float = 1.0,
+        vertical_exponent: float = 1.0,
+    ) -> None:
+        self.vertical_exponent, self.reference_depth_m = _vertical_law(
+            vertical_exponent, DEFAULT_REFERENCE_DEPTH_M
+        )
+        n = kin.n_samples
+        if reference.n_samples != n or not np.allclose(reference.cycle_pct, kin.cycle_pct):
+            raise InputError(
+                f"reference ({reference.n_samples} samples) must be on the trajectory's"
+                f" {n} samples of the cycle"
+            )
+        self.n_warmup = kin.n_warmup
+        self.nominal = np.asarray(kin.sole_points_m)
+        rows = reference.fit_samples
+        self.rows = rows
+        n_rows = int(rows.sum())
+        weight, mass = reference.body_weight_N, reference.body_mass_kg
+        self.moment_weight, self.root_weight = moment_weight, root_weight
+        s_grf = np.sqrt((1.0 - moment_weight) / (4 * n_rows)) / weight
+        s_moment = np.sqrt(moment_weight / (3 * n_rows)) / mass
+        s_root_force = np.sqrt(root_weight / (3 * n_rows)) / weight
+        s_root_moment = np.sqrt(root_weight / (3 * n_rows)) / mass
+        root_force, root_moment = kin.root_residual_free()
+        grf = {s: reference.grf_in_world_N[s][rows] for s in FOOT_SIDES}
+        # Row blocks: (scale, target). Torques: τ = τ₀ − Jᵀf, so the contact's share of a
+        # torque must be τ₀ − Winter's; the root residual τ₀ − Jᵀf must vanish.
+        self.horizontal_weight = horizontal_weight
+        s_horizontal = s_grf * np.sqrt(horizontal_weight)
+        self.blocks = [
+            (s, grf[side][:, c]) for side in FOOT_SIDES for c, s in ((0, s_horizontal), (1, s_grf))
+        ]
+        if moment_weight > 0.0:
+            self.blocks += [
+                (s_moment, tau_free[j][rows] - reference.joint_moment_Nm[j][rows]) for j in JOINTS
+            ]
+        if root_weight > 0.0:
+            self.blocks += [
+                (s_root_force, root_force[rows, 0]),
+                (s_root_force, root_force[rows, 1]),
+                (s_root_moment, root_moment[rows]),
+            ]
+        self.target = np.concatenate([scale * value for scale, value in self.blocks])
+        self.vertical_rows = np.r_[n_rows : 2 * n_rows, 3 * n_rows : 4 * n_rows]
+        self.target_sq = float(self.target @ self.target)
+        self.joint_origin = {j: kin.joint_origin_m[f"right_{j}"][rows] for j in JOINTS}
+        self.root_origin = kin.root_origin_m[rows]
+        self.grf_target = grf
+        self.scales = (s_grf, s_moment, s_root_force, s_root_moment)
+        self.tau_free = {j: tau_free[j][rows] for j in JOINTS}
+        self.winter_moment = {j: reference.joint_moment_Nm[j][rows] for j in JOINTS}
+        self.root_force_free, self.root_moment_free = root_force[rows], root_moment[rows]
+        self.contact = {}
+        for side in FOOT_SIDES:
+            m = kin.contact_motion[side]
+            self.contact[side] = (
+                m.origin_m[:, :1],
+                m.origin_m[:, 1:],
+                np.cos(m.pitch_rad)[:, None],
+                np.sin(m.pitch_rad)[:, None],
+                m.origin_velocity_m_s[:, :1],
+                m.origin_velocity_m_s[:, 1:],
+                m.angular_velocity_rad_s[:, None],
+            )
+        applied = kin.applied_motion["left"]
+        self.left_applied = (
+            applied.origin_m[rows, :1],
+            applied.origin_m[rows, 1:],
+            np.cos(applied.pitch_rad)[rows, None],
+            np.sin(applied.pitch_rad)[rows, None],
+        )
+        self.n_evaluations = 0
+
+    def geometry(self, local: np.ndarray) -> dict:
+        """Per-point regressors on the fit samples for points (P, 2) of the foot SCS.
+
+        Returns:
+            Per foot: ``touching`` (n_rows, P) bool, the regressors ``ax``, ``bx``, ``ay``,
+            ``by`` of K_x, D_x, K_y, D_y (the anchored law's force is K·a + D·b) and the
+            world point ``px``, ``py`` where the force acts on the model (n_rows, P).
+        """
+        lx, ly = local[:, 0], local[:, 1]
+        out = {}
+        keep = slice(self.n_warmup, None)
+        n, depth_0 = self.vertical_exponent, self.reference_depth_m
+        for side in FOOT_SIDES:
+            ox, oy, cos, sin, vox, voy, omega = self.contact[side]
+            dx, dy = cos * lx - sin * ly, sin * lx + cos * ly
+            x, y = ox + dx, oy + dy
+            touching = y < 0.0
+            starts = touching.copy()
+            starts[1:] &= ~touching[:-1]
+            start = np.maximum.accumulate(
+                np.where(starts, np.arange(x.shape[0])[:, None], 0), axis=0
+            )
+            anchor = np.take_along_axis(x, start, axis=0)
+            x, y, touching = x[keep][self.rows], y[keep][self.rows], touching[keep][self.rows]
+            out[side] = {
+                "touching": touching,
+                "ax": -(x - anchor[keep][self.rows]),
+                "bx": -(vox - omega * dy)[keep][self.rows],
+                # K_y's regressor: the depth, or the power law's δ₀·(δ/δ₀)ⁿ.
+                "ay": -y if n == 1.0 else _power_spring(-y, n, depth_0),
+                "by": -(voy + omega * dx)[keep][self.rows],
+                "px": x,
+                "py": y,
+            }
+        ox, oy, cos, sin = self.left_applied
+        out["left"]["px"] = ox + cos * lx - sin * ly
+        out["left"]["py"] = oy + sin * lx + cos * ly
+        return out
+
+    def point_rows(self, geo: dict, active: dict) -> np.ndarray:
+        """Weighted rows of every point, (P, n_rows, 4): A = rows.sum(0), A·[K_x, D_x, K_y, D_y]
+        ≈ target; ``active`` (per foot, (n_rows, P) bool) are the points that carry force."""
+        s_grf, s_moment, s_root_force, s_root_moment = self.scales
+        regressors = {}
+        for side in FOOT_SIDES:
+            g, on = geo[side], active[side]
+            regressors[side] = [np.where(on, g[k], 0.0) for k in ("ax", "bx", "ay", "by")]
+        p = geo["right"]["ax"].shape[1]
+        zero = np.zeros_like(geo["right"]["ax"])
+        blocks = []
+        s_horizontal = s_grf * np.sqrt(self.horizontal_weight)
+        for side in FOOT_SIDES:
+            ax, bx, ay, by = regressors[side]
+            blocks.append(np.stack([ax, bx, zero, zero], axis=-1) * s_horizontal)
+            blocks.append(np.stack([zero, zero, ay, by], axis=-1) * s_grf)
+        if self.moment_weight > 0.0:
+            ax, bx, ay, by = regressors["right"]
+            for joint in JOINTS:
+                o = self.joint_origin[joint]
+                rx, ry = geo["right"]["px"] - o[:, :1], geo["right"]["py"] - o[:, 1:]
+                blocks.append(np.stack([-ry * ax, -ry * bx, rx * ay, rx * by], axis=-1) * s_moment)
+        if self.root_weight > 0.0:
+            force_x = force_y = moment = 0.0
+            for side in FOOT_SIDES:
+                ax, bx, ay, by = regressors[side]
+                rx = geo[side]["px"] - self.root_origin[:, :1]
+                ry = geo[side]["py"] - self.root_origin[:, 1:]
+                force_x = force_x + np.stack([ax, bx, zero, zero], axis=-1)
+                force_y = force_y + np.stack([zero, zero, ay, by], axis=-1)
+                moment = moment + np.stack([-ry * ax, -ry * bx, rx * ay, rx * by], axis=-1)
+            blocks += [force_x * s_root_force, force_y * s_root_force, moment * s_root_moment]
+        # (n_samples, P, 4) blocks → (P, n_rows, 4)
+        return np.concatenate(blocks, axis=0).transpose(1, 0, 2).reshape(p, -1, 4)
+
+    def solve_local(self, local: np.ndarray) -> tuple[float, np.ndarray]:
+        """Cost and [K_x, D_x, K_y, D_y] for sole points (4, 2): inner NNLS, clamp passes.
+
+        The clamp unloads the points whose raw vertical force K_y·δ − D_y·ẏ (δ = −y, or the
+        power law's δ₀·(δ/δ₀)ⁿ) is negative; those depend on (K_y, D_y). The first guess
+        comes from the vertical reactions alone (a few unloaded samples of a rising toe can
+        otherwise dominate the torque rows and drive K_y to 0); then the full problem is
+        solved with the points unloaded by the previous solution left out, until that set
+        stops changing.
+        """
+        self.n_evaluations += 1
+        geo = self.geometry(local)
+        touching = {s: geo[s]["touching"] for s in FOOT_SIDES}
+
+        matrix = self.point_rows(geo, touching).sum(axis=0)
+        vertical = self.vertical_rows
+        k_y, d_y = _scaled_nnls(matrix[vertical][:, 2:], self.target[vertical])[0]
+        active = self.loaded(geo, np.array([0.0, 0.0, k_y, d_y]))
+        for _ in range(_MAX_CLAMP_PASSES):
+            matrix = self.point_rows(geo, active).sum(axis=0)
+            kd, residual = _scaled_nnls(matrix, self.target)
+            loaded = self.loaded(geo, kd)
+            if all(np.array_equal(loaded[s], active[s]) for s in FOOT_SIDES):
+                break
+            active = loaded
+        return residual, kd
+
+    @staticmethod
+    def loaded(geo: dict, kd: np.ndarray) -> dict:
+        """Touching points whose raw vertical force with kd's (K_y, D_y) is not negative."""
+        return {
+            s: geo[s]["touching"] & (kd[2] * geo[s]["ay"] + kd[3] * geo[s]["by"] >= 0.0)
+            for s in FOOT_SIDES
+        }
+
+    def force_cost(self, geo: dict, force: np.ndarray) -> float:
+        """The objective from per-point forces (n_rows, 8, 2) on the fit samples: the same rows
+        as the linear system, for a law that is not linear in its constants (friction)."""
+        s_grf, s_moment, s_root_force, s_root_moment = self.scales
+        per_foot = {"right": force[:, :4], "left": force[:, 4:]}
+        total = 0.0
+        for side in FOOT_SIDES:
+            f = per_foot[side].sum(axis=1)
+            total += np.sum(((f - self.grf_target[side]) * s_grf) ** 2)
+        if self.moment_weight > 0.0:
+            f = per_foot["right"]
+            px, py = geo["right"]["px"], geo["right"]["py"]
+            for joint in JOINTS:
+                o = self.joint_origin[joint]
+                contact_moment = ((px - o[:, :1]) * f[..., 1] - (py - o[:, 1:]) * f[..., 0]).sum(1)
+                tau = self.tau_free[joint] - contact_moment
+                total += np.sum(((tau - self.winter_moment[joint]) * s_moment) ** 2)
+        if self.root_weight > 0.0:
+            moment = np.zeros(force.shape[0])
+            for side in FOOT_SIDES:
+                f = per_foot[side]
+                rx = geo[side]["px"] - self.root_origin[:, :1]
+                ry = geo[side]["py"] - self.root_origin[:, 1:]
+                moment += (rx * f[..., 1] - ry * f[..., 0]).sum(1)
+            total += np.sum(((self.root_force_free - force.sum(axis=1)) * s_root_force) ** 2)
+            total += np.sum(((self.root_moment_free - moment) * s_root_moment) ** 2)
+        return float(total)
+
+
+def _scaled_nnls(matrix: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float]:
+    """Non-negative least squares with the columns scaled to unit norm (K and D differ
+    by orders of magnitude); returns the solution and the squared residual norm."""
+    scale = np.linalg.norm(matrix, axis=0)
+    scale[scale == 0.0] = 1.0
+    solution, residual = nnls(matrix / scale, target)
+    return solution / scale, float(residual**2)
+
+
+def nonnegative_costs(gram: np.ndarray, h: np.ndarray, b_sq: float) -> np.ndarray:
+    """min ||Aθ − b||² over θ ≥ 0 from batched normal equations G = AᵀA (C, 4, 4), h = Aᵀb
+    (C, 4) and ||b||².
+
+    On its support S the non-negative optimum is the unconstrained optimum of the
+    restricted problem, whose cost is ||b||² − h_Sᵀθ_S; the best feasible support wins
+    (supports of 1 and 2 variables in closed form, 3 and 4 by a batched solve).
+
+    Examples:
+        >>> a = np.array([[[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]]])  # one candidate
+        >>> b = np.array([2.0, -1.0])  # θ₁ ≥ 0 cannot follow the −1
+        >>> nonnegative_costs(a.transpose(0, 2, 1) @ a, a.transpose(0, 2, 1) @ b, b @ b)
+        array([1.])
+    """
+    best = np.full(gram.shape[0], b_sq)
+    tiny = 1e-300  # a candidate that never touches has zero rows: no division by zero
+
+    def keep(theta: np.ndarray, value: np.ndarray) -> None:
+        nonlocal best
+        feasible = np.all(theta >= 0.0, axis=1)
+        best = np.where(feasible & (value < best), value, best)
+
+    for i in range(4):
+        g, hi = gram[:, i, i] + tiny, h[:, i]
+        keep((hi / g)[:, None], b_sq - hi * hi / g)
+    for i in range(4):
+        for j in range(i + 1, 4):
+            a, b, d = gram[:, i, i], gram[:, i, j], gram[:, j, j]
+            det = a * d - b * b
+            ok = det > 1e-12 * (a * d + tiny)
+            det = np.where(ok, det, 1.0)
+            ti = (d * h[:, i] - b * h[:, j]) / det
+            tj = (a * h[:, j] - b * h[:, i]) / det
+            theta = np.where(ok[:, None], np.stack([ti, tj], axis=1), -1.0)
+            keep(theta, b_sq - ti * h[:, i] - tj * h[:, j])
+    for support in ([0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3], [0, 1, 2, 3]):
+        sub = gram[:, support][:, :, support]
+        ridge = 1e-12 * np.trace(sub, axis1=1, axis2=2) + tiny
+        sub = sub + ridge[:, None, None] * np.eye(len(support))
+        theta = np.linalg.solve(sub, h[:, support][..., None])[..., 0]
+        keep(theta, b_sq - np.sum(theta * h[:, support], axis=1))
+    return best
