@@ -70,6 +70,13 @@ _ROOT_JOINT_ID = 1
 class FootMotion:
     """Planar motion of a foot SCS in the world, one row per sample.
 
+    Examples:
+        >>> pitch_rad, omega_rad_s = np.array([0.0, np.pi / 2]), np.array([0.0, 1.0])
+        >>> turning = FootMotion(np.zeros((2, 2)), pitch_rad, np.zeros((2, 2)), omega_rad_s)
+        >>> position, velocity = turning.points(np.array([[0.1, 0.0]]))  # 10 cm ahead
+        >>> position.round(3).tolist(), velocity.round(3).tolist()
+        ([[[0.1, 0.0]], [[0.0, 0.1]]], [[[0.0, 0.0]], [[-0.1, 0.0]]])
+
     Attributes:
         origin_m: World (x, y) of the SCS origin (ankle joint centre) [m], (n, 2).
         pitch_rad: Rotation of the SCS about +Z [rad], (n,).

@@ -63,8 +63,8 @@ class ContactFitProblem:
         >>> kin = compute_stride_kinematics(body, stride, left_foot="shifted_right")
         >>> tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
         >>> problem = ContactFitProblem(kin, winter_reference(gait, stride), tau_free, 0.0, 0.0)
-        >>> depth = np.array([0.0, -0.035])  # the sole at Winter's floor, about
-        >>> cost, kd = problem.solve_local(problem.nominal + depth)
+        >>> lowered = problem.nominal + [0.0, -0.035]  # the sole 3.5 cm lower: on the floor
+        >>> cost, kd = problem.solve_local(lowered)
         >>> bool(cost < 0.1), bool(kd[2] > 0.0), problem.n_evaluations
         (True, True, 1)
 
@@ -77,6 +77,13 @@ class ContactFitProblem:
         root_weight: Weight (>= 0) of the root residual's rows.
         horizontal_weight: Weight in [0, 1] of the horizontal reaction's rows.
         vertical_exponent: Exponent n of the vertical spring (1: the paper's linear law).
+
+    Attributes:
+        nominal: The model's 4 sole points (heel → toe) in the foot SCS [m], (4, 2).
+        rows: The reference's fit samples, (n,) bool.
+        target: The weighted target b of A·[K_x, D_x, K_y, D_y] ≈ b, (n_rows,).
+        scales: Row weights of the reactions, torques, root force and root moment.
+        n_evaluations: Objective evaluations so far (one per candidate point scored).
     """
 
     def __init__(
