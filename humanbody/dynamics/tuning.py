@@ -241,11 +241,8 @@ def fit_contact(
     """Tune K_x, K_y, D_x, D_y, the sole offsets and optionally μ (module docstring).
 
     Examples:
-        >>> from humanbody.compare import winter_reference
-        >>> from humanbody.io.winter import winter_stride_trajectory
-        >>> from humanbody.io.winter_tables import load_winter
-        >>> from humanbody.model.load import load_model
-        >>> from humanbody.model.subjects import winter_subject
+        >>> from humanbody import load_model, load_winter, winter_reference, winter_subject
+        >>> from humanbody import winter_stride_trajectory
         >>> gait, body = load_winter(), load_model(winter_subject())
         >>> stride = winter_stride_trajectory(body, gait)
         >>> quick = ContactFitOptions(

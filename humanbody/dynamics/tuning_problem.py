@@ -52,12 +52,9 @@ class ContactFitProblem:
     inner problem for given points; ``n_evaluations`` counts the objective evaluations.
 
     Examples:
-        >>> from humanbody.compare import winter_reference
+        >>> from humanbody import load_model, load_winter, winter_reference, winter_subject
+        >>> from humanbody import winter_stride_trajectory
         >>> from humanbody.dynamics.stride_kinematics import compute_stride_kinematics
-        >>> from humanbody.io.winter import winter_stride_trajectory
-        >>> from humanbody.io.winter_tables import load_winter
-        >>> from humanbody.model.load import load_model
-        >>> from humanbody.model.subjects import winter_subject
         >>> gait, body = load_winter(), load_model(winter_subject())
         >>> stride = winter_stride_trajectory(body, gait)
         >>> kin = compute_stride_kinematics(body, stride, left_foot="shifted_right")

@@ -63,6 +63,13 @@ JOINT_FORCE_NAMES = ("foot_ankle", "leg_ankle", "leg_knee", "thigh_knee", "thigh
 """The segment ends of table A.5's joint forces and moments (segment_joint)."""
 
 
+def _store_readonly(obj: object, names: Sequence[str], shape: tuple) -> None:
+    """Store each named field of a frozen dataclass as a read-only finite array of ``shape``."""
+    for name in names:
+        value = finite_array(name, getattr(obj, name), shape)
+        object.__setattr__(obj, name, readonly_array(value))
+
+
 def _check_map(
     field_name: str, items: Mapping[str, object], keys: Sequence[str], shape: tuple
 ) -> dict[str, np.ndarray]:
@@ -95,13 +102,8 @@ class SegmentKinematics:
 
     def __post_init__(self) -> None:
         n = finite_array("theta_rad", self.theta_rad, (None,)).shape[0]
-        for name in ("theta_rad", "omega_rad_s", "alpha_rad_s2"):
-            object.__setattr__(
-                self, name, readonly_array(finite_array(name, getattr(self, name), (n,)))
-            )
-        for name in ("com_m", "com_velocity_m_s", "com_acceleration_m_s2"):
-            value = finite_array(name, getattr(self, name), (n, 2))
-            object.__setattr__(self, name, readonly_array(value))
+        _store_readonly(self, ("theta_rad", "omega_rad_s", "alpha_rad_s2"), (n,))
+        _store_readonly(self, ("com_m", "com_velocity_m_s", "com_acceleration_m_s2"), (n, 2))
 
 
 @dataclass(frozen=True, eq=False)
@@ -126,10 +128,7 @@ class JointKinematics:
 
     def __post_init__(self) -> None:
         n = finite_array("theta_rad", self.theta_rad, (None,)).shape[0]
-        for name in ("theta_rad", "omega_rad_s", "alpha_rad_s2"):
-            object.__setattr__(
-                self, name, readonly_array(finite_array(name, getattr(self, name), (n,)))
-            )
+        _store_readonly(self, ("theta_rad", "omega_rad_s", "alpha_rad_s2"), (n,))
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,10 +149,7 @@ class SegmentEnergy:
 
     def __post_init__(self) -> None:
         n = finite_array("potential_J", self.potential_J, (None,)).shape[0]
-        for name in ("potential_J", "translational_J", "rotational_J", "total_J"):
-            object.__setattr__(
-                self, name, readonly_array(finite_array(name, getattr(self, name), (n,)))
-            )
+        _store_readonly(self, ("potential_J", "translational_J", "rotational_J", "total_J"), (n,))
 
 
 @dataclass(frozen=True, eq=False)
