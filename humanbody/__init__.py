@@ -28,7 +28,7 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
         simulate,
     )
     from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
-    from .dynamics.tuning import ContactFit, fit_contact
+    from .dynamics.tuning import ContactFit, ContactFitOptions, fit_contact
     from .exceptions import (
         DataError,
         FitError,
@@ -84,6 +84,7 @@ _EXPORTS = {
     "ReplayError": "exceptions",
     "SimulationError": "exceptions",
     "ContactFit": "dynamics.tuning",
+    "ContactFitOptions": "dynamics.tuning",
     "fit_contact": "dynamics.tuning",
     "ConstantTorque": "dynamics.forward",
     "PDTorque": "dynamics.forward",
@@ -141,6 +142,7 @@ __all__ = [
     "BodySegments",
     "ConstantTorque",
     "ContactFit",
+    "ContactFitOptions",
     "ContactParams",
     "DataError",
     "FitError",
