@@ -12,12 +12,11 @@ Set HUMANBODY_EXAMPLE_QUICK=1 for a short fit (one start, three iterations).
 import math
 import os
 
-from humanbody.io.winter import load_winter_trial
+from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
 from humanbody.plots import plot_underactuated_angles, plot_underactuated_torques
-from humanbody.trial.gait import load_winter
-from humanbody.trial.trajectory import winter_stride_trajectory
 from humanbody.underactuated import FitOptions, UnderactuatedConfig, fit_underactuated
 
 

@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
     from .dynamics.moment_error import MomentErrorDecomposition, compute_moment_error_parts
     from .dynamics.results import SimulationResult
-    from .dynamics.tuning import ContactFit, fit_contact
+    from .dynamics.tuning import ContactFit, ContactFitOptions, fit_contact
     from .exceptions import (
         DataError,
         FitError,
@@ -35,7 +35,8 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
         SimulationError,
     )
     from .io.opensim_trial import load_opensim_trial
-    from .io.winter import load_winter_trial
+    from .io.winter import load_winter_trial, winter_stride_trajectory
+    from .io.winter_tables import load_winter
     from .model.anthropometry import (
         BodySegments,
         FootGeometry,
@@ -51,12 +52,16 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .model.urdf import build_urdf, write_urdf
     from .pipeline.simulate import SimulateOptions, run_simulation
     from .pipeline.trial import run_trial_inverse, tune_trial_contact
-    from .trial.gait import WinterGait, load_winter
-    from .trial.trajectory import Trajectory, winter_stride_trajectory
-    from .trial.types import FootEvents, FootPose, FootReaction, Trial, detect_foot_events
-    from .underactuated.config import UnderactuatedConfig
-    from .underactuated.fit import FitOptions, fit_underactuated
-    from .underactuated.result import UnderactuatedResult
+    from .trial.foot_events import FootEvents, detect_foot_events
+    from .trial.record import FootPose, FootReaction, Trial
+    from .trial.trajectory import Trajectory
+    from .trial.winter_gait import WinterGait
+    from .underactuated.fit import (
+        FitOptions,
+        UnderactuatedConfig,
+        UnderactuatedResult,
+        fit_underactuated,
+    )
 
 __version__ = "0.1.0"
 
@@ -81,6 +86,7 @@ _EXPORTS = {
     "ReplayError": "exceptions",
     "SimulationError": "exceptions",
     "ContactFit": "dynamics.tuning",
+    "ContactFitOptions": "dynamics.tuning",
     "fit_contact": "dynamics.tuning",
     "ConstantTorque": "dynamics.drives",
     "PDTorque": "dynamics.drives",
@@ -92,8 +98,8 @@ _EXPORTS = {
     "build_segment_frame": "model.frames",
     "relative_rotation_from_landmarks": "model.frames",
     "solve_wahba": "model.frames",
-    "WinterGait": "trial.gait",
-    "load_winter": "trial.gait",
+    "WinterGait": "trial.winter_gait",
+    "load_winter": "io.winter_tables",
     "InverseDynamicsResult": "dynamics.inverse",
     "inverse_dynamics": "dynamics.inverse",
     "MomentErrorDecomposition": "dynamics.moment_error",
@@ -105,12 +111,12 @@ _EXPORTS = {
     "dumas_mean_subject": "model.subjects",
     "winter_subject": "model.subjects",
     "Trajectory": "trial.trajectory",
-    "winter_stride_trajectory": "trial.trajectory",
-    "FootEvents": "trial.types",
-    "FootPose": "trial.types",
-    "FootReaction": "trial.types",
-    "Trial": "trial.types",
-    "detect_foot_events": "trial.types",
+    "winter_stride_trajectory": "io.winter",
+    "FootEvents": "trial.foot_events",
+    "FootPose": "trial.record",
+    "FootReaction": "trial.record",
+    "Trial": "trial.record",
+    "detect_foot_events": "trial.foot_events",
     "run_trial_inverse": "pipeline.trial",
     "tune_trial_contact": "pipeline.trial",
     "SimulateOptions": "pipeline.simulate",
@@ -143,6 +149,7 @@ __all__ = [
     "BodySegments",
     "ConstantTorque",
     "ContactFit",
+    "ContactFitOptions",
     "ContactParams",
     "DataError",
     "FitError",

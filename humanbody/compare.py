@@ -38,8 +38,9 @@ from ._validate import finite_array, positive_float
 from .dynamics.inverse import InverseDynamicsResult
 from .exceptions import InputError
 from .model.load import GRAVITY_M_S2
-from .trial.gait import WinterGait, shift_half_stride
+from .trial.cycle import shift_half_stride
 from .trial.trajectory import Trajectory
+from .trial.winter_gait import WinterGait
 
 __all__ = [
     "METRIC_KEYS",

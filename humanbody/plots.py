@@ -20,9 +20,9 @@ from .compare import GaitReference, check_same_samples
 from .dynamics.inverse import InverseDynamicsResult
 from .exceptions import InputError
 from .model.load import GRAVITY_M_S2, BodyModel
-from .trial.gait import ROSE_GAMBLE_PHASES, GaitPhases
+from .trial.phases import ROSE_GAMBLE_PHASES, GaitPhases
+from .trial.record import Trial
 from .trial.trajectory import Trajectory
-from .trial.types import Trial
 from .underactuated.config import PassiveElastic, StepActuated
 from .underactuated.metrics import UPRIGHT_PELVIS_HEIGHT_M
 from .underactuated.reference import (

@@ -36,8 +36,8 @@ from .._validate import readonly_map
 from ..contact.params import ContactParams
 from ..exceptions import InputError
 from ..model.load import BodyModel
+from ..trial.record import FootReaction
 from ..trial.trajectory import Trajectory
-from ..trial.types import FootReaction
 from .inverse import (
     FOOT_SIDES,
     JOINT_NAMES,

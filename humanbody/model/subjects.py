@@ -61,7 +61,7 @@ def winter_subject(bsip: str = "dumas2007") -> Subject:
         >>> subject.sex, subject.body_mass_kg, subject.height_m
         ('female', 56.7, 1.56)
     """
-    from ..trial.gait import load_winter
+    from ..io.winter_tables import load_winter
 
     gait = load_winter()
     markers = gait.markers_m

@@ -33,8 +33,8 @@ from ..contact.params import ContactParams
 from ..dynamics.forward import INTEGRATORS
 from ..exceptions import InputError
 from ..model.load import BodyModel, load_model
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
 from ..underactuated import (
     UPRIGHT_PELVIS_HEIGHT_M,
     FitOptions,
@@ -237,11 +237,17 @@ def _contact(body, trajectory, trial, config, source):
         tuned = tune_trial_contact(trial, body=body, friction=False).fit
     else:
         from ..compare import winter_reference
-        from ..dynamics.tuning import fit_contact
-        from ..trial.gait import load_winter
+        from ..dynamics.tuning import ContactFitOptions, fit_contact
+        from ..io.winter_tables import load_winter
 
         reference = winter_reference(load_winter(), trajectory)
-        tuned = fit_contact(body, trajectory, reference, friction=False, left_foot="shifted_right")
+        tuned = fit_contact(
+            body,
+            trajectory,
+            reference,
+            ContactFitOptions(friction=False),
+            left_foot="shifted_right",
+        )
     p = tuned.params
     contact = ContactParams(
         p.K_x_N_per_m,
@@ -366,9 +372,9 @@ def run_simulation(
         window = trial_single_support(loaded, config, side="right")
         trial, config, trajectory = window.trial, window.config, window.trial.trajectory
     else:
+        from ..io.winter import winter_stride_trajectory
+        from ..io.winter_tables import load_winter
         from ..model.subjects import winter_subject
-        from ..trial.gait import load_winter
-        from ..trial.trajectory import winter_stride_trajectory
 
         # Winter's stride: trial None, the underactuated model loads it.
         body = load_model(winter_subject())

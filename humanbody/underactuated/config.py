@@ -31,7 +31,7 @@ from .._validate import finite_float, float_in_range, nonnegative_float, one_of,
 from ..dynamics.drives import PDTorque, planar_root_pitch
 from ..dynamics.forward import PassiveJoint
 from ..exceptions import InputError
-from ..trial.gait import ROSE_GAMBLE_PHASES
+from ..trial.phases import ROSE_GAMBLE_PHASES
 
 __all__ = [
     "ROLES",

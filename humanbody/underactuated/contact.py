@@ -32,9 +32,9 @@ from .._validate import nonnegative_float, one_of, positive_float
 from ..contact.params import ContactParams
 from ..exceptions import InputError
 from ..model.load import BodyModel
-from ..trial.gait import ROSE_GAMBLE_PHASES
+from ..trial.phases import ROSE_GAMBLE_PHASES
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
 from .config import SIDES
 from .reference import resolve_trial, state_at_cycle, trial_vertical_loads_N
 

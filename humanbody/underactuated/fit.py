@@ -42,8 +42,8 @@ from ..contact.params import ContactParams
 from ..dynamics.forward import INTEGRATORS, PassiveJoint
 from ..exceptions import FitError, InputError
 from ..model.load import BodyModel
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
 from .config import (
     PassiveElastic,
     StepActuated,

@@ -19,8 +19,8 @@ from ..contact.params import ContactParams
 from ..dynamics.forward import SimulationResult
 from ..exceptions import InputError
 from ..model.load import BodyModel
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
 from .config import UnderactuatedConfig
 from .reference import resolve_trial, trial_moments_Nm
 from .shooting import ShootingProblem

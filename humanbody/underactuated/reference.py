@@ -25,8 +25,8 @@ import numpy as np
 from .._validate import float_in_range
 from ..exceptions import InputError
 from ..model.load import BodyModel
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
 from .config import SIDES
 
 __all__ = [

@@ -43,8 +43,8 @@ from ..dynamics.batch import compute_batch_dynamics, simulate_batch
 from ..dynamics.forward import INTEGRATORS, PassiveJoint, SimulationResult, simulate
 from ..exceptions import InputError, SimulationError
 from ..model.load import BodyModel
+from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from ..trial.types import Trial
 from .config import StepActuated, UnderactuatedConfig, UnderactuatedParams
 from .contact import build_contact_body, sole_offsets_array
 from .drives import UniformTable, build_batch_torques, build_joint_drives, trunk_pd_hips

@@ -24,7 +24,7 @@ import numpy as np
 
 from .._validate import one_of
 from ..exceptions import InputError
-from ..trial.types import Trial
+from ..trial.record import Trial
 from .config import SIDES, UnderactuatedConfig
 
 __all__ = ["TrialWindow", "trial_single_support"]
