@@ -1,4 +1,4 @@
-"""Tests of the meshcat replay (humanbody.replay.scene, humanbody.cli.replay).
+"""Tests of the meshcat replay (humanbody.replay, humanbody.cli.replay).
 
 The pictures are checked in a real browser (headless Chromium, see ``tests/browser.py``)
 against where the camera *should* show the body: a pinhole camera on the subject's right
@@ -35,17 +35,15 @@ from humanbody.exceptions import InputError, ReplayError
 from humanbody.model.anthropometry import Subject, compute_body_segments, equivalent_ellipsoid
 from humanbody.model.load import load_model
 from humanbody.model.urdf import SEGMENT_COLOURS
+from humanbody.replay.html import build_static_visualizer, write_replay_html
 from humanbody.replay.scene import (
     FORCE_SCALE_M_PER_N,
-    ReplayTrajectory,
     build_scene,
     compute_node_poses,
-    demo_trajectory,
     link_ellipsoid,
-    serve_replay,
-    start_meshcat_server,
-    write_replay_html,
 )
+from humanbody.replay.server import serve_replay, start_meshcat_server
+from humanbody.replay.trajectory import ReplayTrajectory
 
 SIZE = (800, 600)
 STRIDE_S = 1.1
@@ -106,11 +104,7 @@ def walk(body_model) -> ReplayTrajectory:
 @pytest.fixture(scope="module")
 def scene(body_model):
     """The scene description, built into a throwaway in-process visualizer."""
-    import meshcat
-
-    from humanbody.replay.scene import _InProcessWindow
-
-    return build_scene(meshcat.Visualizer(window=_InProcessWindow()), body_model, forces=True)
+    return build_scene(build_static_visualizer(), body_model, forces=True)
 
 
 def sample_at(traj: ReplayTrajectory, t_s: float) -> int:
@@ -238,26 +232,79 @@ def test_node_poses_follow_the_pelvis_and_scale_forces(body_model, walk, scene):
             )
 
 
-def test_demo_trajectory_walks_on_the_ground(body_model):
-    demo = demo_trajectory(body_model)
-    data = body_model.create_data()
-    lowest = []
-    for k in range(demo.time_s.size):
-        pin.framesForwardKinematics(body_model.model, data, demo.q[k])
-        lowest.append(
-            min(
-                data.oMf[f].translation[1]
-                for s in ("right", "left")
-                for f in body_model.contact_frame_ids[s]
-            )
+def sole_points(body, q: np.ndarray) -> np.ndarray:
+    """(n, 2, 4, 3): every sole point of both feet (right, left; heel → toe) in the world."""
+    data = body.create_data()
+    points = np.empty((q.shape[0], 2, 4, 3))
+    for k in range(q.shape[0]):
+        pin.framesForwardKinematics(body.model, data, q[k])
+        for s, side in enumerate(("right", "left")):
+            for p, frame in enumerate(body.contact_frame_ids[side]):
+                points[k, s, p] = data.oMf[frame].translation
+    return points
+
+
+@pytest.fixture(scope="module")
+def winter_replays():
+    """Winter's body, his recorded stride's replay and the scaled one on the same body."""
+    from humanbody.io.winter import load_winter_trial
+    from humanbody.model.subjects import winter_subject
+    from humanbody.replay.sources import replay_from_scaled_winter_stride, replay_from_trial
+
+    body = load_model(winter_subject())
+    recorded = replay_from_trial(body, load_winter_trial(body))
+    return body, recorded, replay_from_scaled_winter_stride(body)
+
+
+def test_scaled_winter_stride_on_winters_body_is_his_stride_on_the_ground(winter_replays):
+    body, recorded, scaled = winter_replays
+    # Only the pelvis height differs, by what puts the lowest sole point on the ground.
+    np.testing.assert_array_equal(np.delete(scaled.q, 1, axis=1), np.delete(recorded.q, 1, 1))
+    lift = sole_points(body, recorded.q)[..., 1].min(axis=(1, 2))
+    assert 0.0 < lift.max() < 0.05  # his rigid chain floats up to 4 cm above his floor
+    np.testing.assert_allclose(scaled.q[:, 1], recorded.q[:, 1] - lift, atol=1e-12)
+    np.testing.assert_array_equal(scaled.contact_force_N, recorded.contact_force_N)
+    loaded = recorded.contact_force_N[..., 1] > 0.0
+    np.testing.assert_allclose(scaled.cop_m[..., 0][loaded], recorded.cop_m[..., 0][loaded])
+
+
+def test_scaled_winter_stride_walks_on_another_body(winter_replays):
+    from humanbody.model.subjects import dumas_mean_subject
+    from humanbody.replay.sources import replay_from_scaled_winter_stride
+    from humanbody.trial.trajectory import winter_stride_trajectory
+
+    winter_body, recorded, _ = winter_replays
+    body = load_model(dumas_mean_subject("male"))
+    motion = replay_from_scaled_winter_stride(body)
+    stride = winter_stride_trajectory(body)
+    # Winter's joint angles and pelvis pitch, on this body.
+    np.testing.assert_array_equal(motion.q[:, 2:], stride.q[:, 2:])
+    soles = sole_points(body, motion.q)
+    np.testing.assert_allclose(soles[..., 1].min(axis=(1, 2)), 0.0, atol=1e-12)
+    # The stance foot stays put: the right ball in mid-stance (15-45 % of the cycle) moves
+    # 1.0 cm (Winter's own 0.5 cm); with his hip path unscaled it would slide 6.7 cm.
+    mid_stance = (stride.cycle_pct > 15.0) & (stride.cycle_pct < 45.0)
+    assert np.ptp(soles[mid_stance, 0, 2, 0]) < 0.02
+    # Walking at his cadence, longer legs go faster: 1.66 m/s against his 1.41 m/s.
+    speed = [(m.q[-1, 0] - m.q[0, 0]) / m.duration_s for m in (motion, recorded)]
+    assert 1.1 < speed[0] / speed[1] < 1.25
+    # His reactions in proportion to the body weight, at the same place along each foot.
+    ratio = body.body_mass_kg / winter_body.body_mass_kg
+    np.testing.assert_allclose(motion.contact_force_N, ratio * recorded.contact_force_N)
+    winter_soles = sole_points(winter_body, recorded.q)
+    for foot in range(2):
+        on = recorded.contact_force_N[:, foot, 1] > 0.0
+        assert on.sum() > 30  # each foot is loaded for ~60 % of the 70 samples
+
+        def along(cop, points, on=on, foot=foot):
+            heel, toe = points[on, foot, 0, 0], points[on, foot, -1, 0]
+            return (cop[on, foot, 0] - heel) / (toe - heel)
+
+        np.testing.assert_allclose(
+            along(motion.cop_m, soles), along(recorded.cop_m, winter_soles), atol=1e-12
         )
-    np.testing.assert_allclose(lowest, 0.0, atol=1e-12)  # placed exactly, by construction
-    speed = np.diff(demo.q[:, 0]) / np.diff(demo.time_s)
-    np.testing.assert_allclose(speed, 1.4, rtol=1e-9)
-    # The feet share the body weight at every sample.
-    np.testing.assert_allclose(
-        demo.contact_force_N[..., 1].sum(axis=1), body_model.body_mass_kg * 9.81, rtol=1e-12
-    )
+        assert np.all(motion.cop_m[on, foot, 1] == 0.0)
+        np.testing.assert_allclose(motion.cop_m[~on, foot], soles[~on, foot, 0], atol=1e-12)
 
 
 # --------------------------------------------------------------------------- static HTML
@@ -287,7 +334,7 @@ def test_html_is_self_contained(tmp_path, body_model, walk):
         write_replay_html(tmp_path / "no" / "walk.html", body_model, walk)
     with pytest.raises(InputError, match="folder"):
         write_replay_html(tmp_path, body_model, walk)
-    with pytest.raises(ReplayError, match="cannot write"):
+    with pytest.raises(ReplayError, match="cannot be written"):
         write_replay_html("/proc/humanbody-walk.html", body_model, walk)  # read-only fs
 
 
@@ -579,7 +626,7 @@ def test_server_is_stopped_after_an_error(monkeypatch, body_model, walk):
             raise RuntimeError("boom")
     assert wait_until(lambda: not alive(pid), 5.0)
 
-    import humanbody.replay.scene as replay
+    import humanbody.replay.server as replay
 
     def failing_scene(*args, **kwargs):
         assert meshcat_servers_of(os.getpid()), "the server should be up by now"
@@ -619,7 +666,7 @@ def within(function, timeout_s: float = CHILD_TIMEOUT_S, what: str = "a child pr
 
 def test_server_exits_when_its_parent_is_killed(tmp_path):
     script = (
-        "import sys, time; from humanbody.replay.scene import start_meshcat_server;"
+        "import sys, time; from humanbody.replay.server import start_meshcat_server;"
         " s = start_meshcat_server(); print(s.pid, s.web_port, flush=True); time.sleep(60)"
     )
     parent = subprocess.Popen(
@@ -697,8 +744,9 @@ def test_cli_writes_html_and_reports_bad_input(tmp_path, capsys):
         assert cli_main(argv) == 1, argv
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and message in err and "Traceback" not in err, err
+    # --motion demo on Winter's body: his stride scaled to it, the same 70 samples.
     assert cli_main(["--html", str(out), "--force", "--motion", "demo"]) == 0
-    assert clip_duration_s(out.read_text(encoding="utf-8")) == pytest.approx(1.1, 1e-9)
+    assert clip_duration_s(out.read_text(encoding="utf-8")) == pytest.approx(69 / 69.9, 1e-3)
 
 
 def test_cli_busy_port_exits_1_with_one_line():
@@ -751,7 +799,7 @@ def test_replay_from_inverse_carries_winters_reactions():
     from humanbody.dynamics.inverse import inverse_dynamics
     from humanbody.io.winter import load_winter_trial
     from humanbody.model.subjects import winter_subject
-    from humanbody.replay.scene import replay_from_inverse
+    from humanbody.replay.sources import replay_from_inverse
     from humanbody.trial.gait import load_winter
     from humanbody.trial.trajectory import winter_stride_trajectory
 
@@ -773,7 +821,7 @@ def test_replay_from_inverse_carries_winters_reactions():
 def test_replay_from_simulation_sums_the_points():
     from types import SimpleNamespace
 
-    from humanbody.replay.scene import replay_from_simulation
+    from humanbody.replay.sources import replay_from_simulation
 
     body = load_model(Subject("female", 56.7, 1.56))
     q = np.tile(body.neutral(), (2, 1))

@@ -40,7 +40,9 @@ from humanbody.model.anthropometry import Subject
 from humanbody.model.load import load_model
 from humanbody.model.subjects import dumas_mean_subject, winter_subject
 from humanbody.model.urdf import SEGMENT_COLOURS
-from humanbody.replay.scene import LOOKS, ReplayTrajectory, build_scene, write_replay_html
+from humanbody.replay.html import build_static_visualizer, write_replay_html
+from humanbody.replay.scene import LOOKS, build_scene
+from humanbody.replay.trajectory import ReplayTrajectory
 
 STATURE_M = 1.56
 HTML_LIMIT_BYTES = 10e6
@@ -63,12 +65,8 @@ def walk(body_model) -> ReplayTrajectory:
 
 @pytest.fixture(scope="module")
 def scene(body_model):
-    import meshcat
-
-    from humanbody.replay.scene import _InProcessWindow
-
     return build_scene(
-        meshcat.Visualizer(window=_InProcessWindow()),
+        build_static_visualizer(),
         body_model,
         forces=True,
         look="human",

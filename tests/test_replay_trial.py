@@ -24,15 +24,10 @@ import humanbody
 from humanbody.cli.replay import main as cli_main
 from humanbody.exceptions import InputError
 from humanbody.model.urdf import SEGMENT_COLOURS
-from humanbody.replay.scene import (
-    FORCE_COLOUR,
-    FORCE_SCALE_M_PER_N,
-    ReplayTrajectory,
-    build_scene,
-    link_ellipsoid,
-    replay_from_inverse,
-    write_replay_html,
-)
+from humanbody.replay.html import build_static_visualizer, write_replay_html
+from humanbody.replay.scene import FORCE_COLOUR, FORCE_SCALE_M_PER_N, build_scene, link_ellipsoid
+from humanbody.replay.sources import replay_from_inverse
+from humanbody.replay.trajectory import ReplayTrajectory
 
 DATA = Path(humanbody.__file__).resolve().parent / "data" / "opensim_subject01_walk1"
 SETUP = DATA / "subject01_Setup_InverseDynamics.xml"
@@ -51,13 +46,14 @@ def trial():
 @pytest.fixture(scope="module")
 def replay(trial):
     """(body, measured inverse dynamics, replay trajectory) as the CLI builds them."""
-    from humanbody.cli.replay import replay_trial
     from humanbody.dynamics.inverse import inverse_dynamics
     from humanbody.model.load import load_model
+    from humanbody.replay.sources import replay_from_trial
 
-    body, motion = replay_trial(SETUP)
+    body = load_model(trial.subject)
+    motion = replay_from_trial(body, trial)
     result = inverse_dynamics(
-        load_model(trial.subject),
+        body,
         trial.trajectory,
         measured_grf=trial,
         left_foot="model",
@@ -68,12 +64,7 @@ def replay(trial):
 
 @pytest.fixture(scope="module")
 def scene(replay):
-    import meshcat
-
-    from humanbody.replay.scene import _InProcessWindow
-
-    body = replay[0]
-    return build_scene(meshcat.Visualizer(window=_InProcessWindow()), body, forces=True)
+    return build_scene(build_static_visualizer(), replay[0], forces=True)
 
 
 def single_support_times(trial) -> dict[str, float]:

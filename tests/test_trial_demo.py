@@ -73,7 +73,7 @@ def test_report_carries_the_runs_numbers(report):
 def test_interrupted_report_leaves_nothing(tmp_path, monkeypatch):
     """Ctrl-C in the middle (while the replay is written): no report folder, no staging."""
     require_opensim()
-    import humanbody.replay.scene as replay
+    import humanbody.replay.html as replay
     from humanbody.pipeline.trial_demo import run_trial_demo
 
     def interrupted(*args, **kwargs):

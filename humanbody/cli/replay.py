@@ -1,24 +1,26 @@
 """The ``humanbody replay`` subcommand: show a walk in meshcat, live or as an HTML file.
 
-Motions (``--motion``): ``winter``, Winter's recorded stride
-([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory])
-with his measured ground reactions
-as arrows ([`replay_from_inverse`][humanbody.replay.scene.replay_from_inverse]), the
-default for
-``--subject winter``, the only body it fits; ``demo``, the synthetic walk of
-[`demo_trajectory`][humanbody.replay.scene.demo_trajectory] with made-up ground
-reactions, the default for the
-Dumas subjects.
+Motions (``--motion``), both Winter's (1990) measured stride with its ground reactions as
+arrows:
+
+* ``winter``, the stride as recorded
+  ([`load_winter_trial`][humanbody.io.winter.load_winter_trial] replayed by
+  [`replay_from_trial`][humanbody.replay.sources.replay_from_trial]): the default for
+  ``--subject winter``, the only body it fits;
+* ``demo``, the stride carried over to the chosen body, its feet kept on the ground and the
+  reactions scaled to its weight
+  ([`replay_from_scaled_winter_stride`][humanbody.replay.sources.replay_from_scaled_winter_stride]):
+  the default for the Dumas subjects.
 
 With ``--opensim-setup SETUP.xml`` the replay is of that OpenSim inverse-dynamics trial
-instead (`replay_trial`): the trial's own body (``--bsip``) and motion
-([`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]),
-each foot's measured ground
-reaction drawn as an arrow from its centre of pressure where that foot is loaded.
-``--subject`` and ``--motion`` do not apply then.
+instead: the trial's own body (``--bsip``) and motion
+([`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]), each foot's
+measured ground reaction drawn as an arrow from its centre of pressure where that foot is
+loaded ([`replay_from_trial`][humanbody.replay.sources.replay_from_trial]). ``--subject``
+and ``--motion`` do not apply then.
 
 ``--look human`` dresses the body in example-robot-data's human meshes, fitted to the
-model's segments and to the subject's stature (`humanbody.replay.skin`), instead of
+model's segments and to the subject's stature ([`skin`][humanbody.replay.skin]), instead of
 the paper's equivalent ellipsoids (``--look ellipsoids``, the default), for every motion.
 
 Examples::
@@ -37,7 +39,6 @@ and exit with status 1.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
@@ -49,14 +50,13 @@ from ..exceptions import HumanbodyError, InputError
 if TYPE_CHECKING:
     from ..model.anthropometry import Subject
     from ..model.load import BodyModel
-    from ..replay.scene import ReplayTrajectory
+    from ..replay.trajectory import ReplayTrajectory
 
 __all__ = [
     "MOTIONS",
     "SUBJECTS",
     "add_arguments",
     "main",
-    "replay_trial",
     "run",
     "subject_named",
 ]
@@ -65,8 +65,8 @@ __all__ = [
 SUBJECTS = ("winter", "dumas-female", "dumas-male")
 #: Motions selectable with ``--motion``.
 MOTIONS = ("winter", "demo")
-# humanbody.replay.scene.LOOKS, repeated so that building the parser imports no meshcat (a test
-# checks that the two agree).
+# humanbody.replay.scene.LOOKS, repeated so that building the parser imports no meshcat (a
+# test checks that the two agree).
 _LOOKS = ("ellipsoids", "human")
 # humanbody.io.opensim_trial.BSIP_CHOICES, repeated so that building the parser imports
 # neither the trial loader nor opensim (a test checks that the two agree).
@@ -104,8 +104,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         choices=MOTIONS,
         default=None,
         help="winter: Winter's recorded stride with his measured ground reactions (default for"
-        " --subject winter); demo: a"
-        " synthetic walk with ground reactions (default for the Dumas subjects)",
+        " --subject winter, the only body it fits); demo: the same stride carried over to the"
+        " subject's body, feet on the ground, reactions scaled to its weight (default for the"
+        " Dumas subjects)",
     )
     parser.add_argument(
         "--opensim-setup",
@@ -151,56 +152,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def replay_trial(
-    setup_path: str | os.PathLike[str], bsip: str = "dumas2007"
-) -> tuple[BodyModel, ReplayTrajectory]:
-    """The body and replay of an OpenSim inverse-dynamics setup's trial.
-
-    The trial ([`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]) on its
-    own model ([`load_model`][humanbody.model.load.load_model] of its subject), with each foot's
-    measured reaction where the inverse dynamics applies it
-    ([`inverse_dynamics`][humanbody.dynamics.inverse.inverse_dynamics], the
-    left foot on its own motion, no cycle assumed), drawn at its centre of pressure by
-    [`replay_from_inverse`][humanbody.replay.scene.replay_from_inverse]: an arrow per
-    loaded foot, none on an
-    unloaded one.
-
-    Args:
-        setup_path: The InverseDynamicsTool setup .xml.
-        bsip: Body inertials (``"dumas2007"``, ``"winter1990"`` or ``"model"``), which
-            size the drawn segments.
-
-    Raises:
-        MissingDependencyError: ``opensim`` is not installed.
-        InputError, DataError, ModelError: The setup or its files are not valid.
-    """
-    body_model, trajectory, _ = _trial_motion(setup_path, bsip)
-    return body_model, trajectory
-
-
-def _trial_motion(
-    setup_path: str | os.PathLike[str], bsip: str
-) -> tuple[BodyModel, ReplayTrajectory, float]:
-    """`replay_trial` and the trial subject's height [m]."""
-    from ..dynamics.inverse import inverse_dynamics
+def _trial_motion(setup_path: str, bsip: str) -> tuple[BodyModel, ReplayTrajectory, float]:
+    """The body and replay of an OpenSim setup's trial, and its subject's height [m]."""
     from ..io.opensim_trial import load_opensim_trial
     from ..model.load import load_model
-    from ..replay.scene import replay_from_inverse
+    from ..replay.sources import replay_from_trial
 
     trial = load_opensim_trial(setup_path, bsip=bsip)
     body_model = load_model(trial.subject)
-    result = inverse_dynamics(
-        body_model, trial.trajectory, measured_grf=trial, left_foot="model", periodic=False
-    )
-    trajectory = replay_from_inverse(body_model, trial.trajectory, result)
-    return body_model, trajectory, float(trial.subject.height_m)
+    return body_model, replay_from_trial(body_model, trial), float(trial.subject.height_m)
 
 
 def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajectory, float]:
-    """The body and motion of ``--subject`` and ``--motion`` (Winter's stride or the demo),
-    and the subject's height [m]."""
+    """The body and motion of ``--subject`` and ``--motion``, and the subject's height [m]."""
     from ..model.load import load_model
-    from ..replay.scene import demo_trajectory
+    from ..replay.sources import replay_from_scaled_winter_stride
 
     subject = args.subject or "winter"
     motion = args.motion or ("winter" if subject == "winter" else "demo")
@@ -209,25 +175,21 @@ def _builtin_motion(args: argparse.Namespace) -> tuple[BodyModel, ReplayTrajecto
             f"--motion winter is Winter's recorded stride, which fits --subject winter"
             f" only (the feet of {subject} would miss the ground); use --motion demo"
         )
-    height_m = float(subject_named(subject).height_m)
-    body_model = load_model(subject_named(subject))
-    if motion != "winter":
-        return body_model, demo_trajectory(body_model), height_m
-    from ..dynamics.inverse import inverse_dynamics
+    person = subject_named(subject)
+    body_model = load_model(person)
+    if motion == "demo":
+        return body_model, replay_from_scaled_winter_stride(body_model), float(person.height_m)
     from ..io.winter import load_winter_trial
-    from ..replay.scene import replay_from_inverse
+    from ..replay.sources import replay_from_trial
 
-    # Winter's stride with his measured ground reaction (right foot, and the left by
-    # half-stride symmetry), drawn at his centre of pressure.
-    trial = load_winter_trial(body_model, subject=subject_named(subject))
-    stride = trial.trajectory
-    measured = inverse_dynamics(body_model, stride, measured_grf=trial)
-    return body_model, replay_from_inverse(body_model, stride, measured), height_m
+    trial = load_winter_trial(body_model, subject=person)
+    return body_model, replay_from_trial(body_model, trial), float(person.height_m)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run ``humanbody replay`` with parsed arguments; returns the exit status."""
-    from ..replay.scene import serve_replay, write_replay_html
+    from ..replay.html import write_replay_html
+    from ..replay.server import serve_replay
 
     try:
         if not args.serve:

@@ -152,7 +152,8 @@ def _build(out: Path, progress: _Progress) -> tuple[dict, dict]:
     from ..cli import simulate as cli_simulate
     from ..model.subjects import winter_subject
     from ..model.urdf import write_urdf
-    from ..replay.scene import replay_from_simulation, write_replay_html
+    from ..replay.html import write_replay_html
+    from ..replay.sources import replay_from_simulation
     from ..report.demo import build_demo_report
 
     plots = out / "plots"

@@ -76,7 +76,8 @@ def run_trial_demo(
     from ..io.staging import staged_folder, write_text_atomic
     from ..io.tables import write_inverse_csv
     from ..model.urdf import write_urdf
-    from ..replay.scene import replay_from_inverse, write_replay_html
+    from ..replay.html import write_replay_html
+    from ..replay.sources import replay_from_inverse
     from ..report.trial_demo import build_trial_report
     from .trial import (
         predict_with_winter_contact,

@@ -1,48 +1,14 @@
 """A human look for the replay: example-robot-data's human meshes fitted to the model's links.
 
-``build_scene(..., look="human")`` (and ``humanbody replay --look human``) draws these
-instead of the equivalent ellipsoids. The meshes are those of ``human_description`` in
-`example-robot-data <https://github.com/Gepetto/example-robot-data>`_ ("original work by
+``build_scene(..., look="human")`` (and ``humanbody replay --look human``) draws the pieces
+of [`human_skin`][humanbody.replay.skin.human_skin] instead of the equivalent ellipsoids.
+The meshes are those of ``human_description`` in example-robot-data ("original work by
 Gepetto Team members", BSD-2-Clause), read at run time from the installed package
-(`human_description_dir`); none is copied into humanbody.
-
-**Frames.** Every visual of ``human.urdf`` has ``rpy="0 0 0"``, and its link frames have
-X anterior (the toes of ``foot_mesh`` point to +X), Y up along the segment (the knee is
-at −Y of the hip) and Z to the right (the left hip is at −Z): the axes of the Dumas SCS
-that are this package's link frames ([`urdf`][humanbody.model.urdf]). So no mesh is rotated;
-each
-one is only scaled and shifted, by a diagonal affine map from the mesh's own coordinates
-(STL units, about a centimetre) into the link frame, computed once here and baked into the
-vertices (the drawn nodes stay rigid). With ``S`` the URDF's ``scale``, ``o`` its visual
-``origin`` and ``J`` the offset of the URDF link from the one the mesh is drawn on:
-
-* **thigh** ← ``upperleg_mesh``: ``p = diag(g, L_thigh / 0.439, g) · (o + S·p_mesh)``,
-  ``S = (0.0062, 0.0064, 0.0069)``, ``o = (0, −0.05, 0)``; 0.439 m is the URDF's hip → knee,
-  ``L_thigh`` the model's (the knee joint placement), so the URDF's knee lands on the
-  model's knee.
-* **shank** ← ``lowerleg_mesh``: ``p = diag(g, L_shank / 0.44, g) · S·p_mesh``,
-  ``S = (0.0063, 0.0066, 0.007)``; 0.44 m is the URDF's knee → ankle. ``knee_mesh``, a
-  ball at the knee, is drawn as a sphere of radius ``g · 0.0056 · 6.25`` m there.
-* **foot** ← ``foot_mesh``: ``S = 0.0067``; its bounding box (heel x_min, toe x_max, sole
-  y_min, in mesh units) is mapped per axis onto the model's sole points: x from the heel
-  contact point to the toe one, y from the ankle (0) to the sole, z scaled by ``g``.
-* **pelvis** (the lumped upper body, origin at the lumbar joint in both models): every
-  upper-body visual of the URDF, scaled by ``g`` about the lumbar joint: ``pelvis_mesh``
-  (``S = (0.00643, 0.005897, 0.005897)``, ``o = (0, −0.05, 0)``), ``torso_mesh`` (``J = (0,
-  0.223, 0)``, ``S = (0.005783, 0.009093, 0.005783)``, ``o = (0, −0.3596, 0)``),
-  ``head_mesh`` (``J = (0, 0.473, 0)``, ``S = 0.0056``), and the arms hanging straight down
-  from the shoulders at ``J = (0.008, 0.324, ±0.21)``: ``upperarm_mesh`` (``S = (0.0063,
-  0.006, 0.0069)``, ``o = (0, 0.05, 0)``), ``lowerarm_mesh`` (0.276 m lower, ``S = 0.0064``),
-  ``hand_mesh`` (0.287 m lower again, ``S = 0.0061``). The URDF's abdomen, neck, shoulder
-  and elbow meshes are UV spheres and are drawn as spheres of the same centre and radius.
-
-``g`` is one scale for the whole body: the upper body's, chosen so that the head's top is
-at the subject's stature, ``g = (stature − h) / 0.7315`` with ``h`` the lumbar joint's
-height above the soles in the model's neutral posture and 0.7315 m the URDF's head top
-above its lumbar joint (0.223 + 0.25 + 0.0056 · 46.16). Without a stature it is the ratio
-of the legs, ``g = h / 1.0555`` (1.0555 m: the URDF's soles below its lumbar joint, 0.1 +
-0.439 + 0.44 + 0.0067 · 11.42). The same mesh serves both sides, as in the URDF (the meshes
-are symmetric but for the hands' thumbs).
+([`human_description_dir`][humanbody.replay.skin.human_description_dir]); none is copied
+into humanbody. Each mesh is only scaled per axis and shifted into its link frame (the
+URDF's link frames have the axes of this package's), by maps baked into the vertices;
+[`body_scale`][humanbody.replay.skin.body_scale] sizes the upper body to the stature.
+docs/replay.md ("A human look") gives every map and constant.
 """
 
 from __future__ import annotations
@@ -319,7 +285,12 @@ def _lumbar_height_m(body_model: BodyModel) -> float:
 
 
 def body_scale(body_model: BodyModel, stature_m: float | None = None) -> float:
-    """The scale ``g`` of the upper body and of the limbs' girth (see the module docstring).
+    """The scale ``g`` of the upper body and of the limbs' girth.
+
+    With a stature, ``g = (stature − h) / 0.7315``, ``h`` the lumbar joint's height above
+    the soles in the model's neutral posture and 0.7315 m the URDF's head top above its
+    lumbar joint, so that the top of the head is at the stature; without, ``g = h / 1.0555``
+    (the URDF's soles below its lumbar joint), the ratio of the legs.
 
     Args:
         body_model: The model.
@@ -328,6 +299,13 @@ def body_scale(body_model: BodyModel, stature_m: float | None = None) -> float:
     Raises:
         InputError: ``stature_m`` is out of 0.5–2.5 m or leaves no room for the trunk
             above the model's lumbar joint.
+
+    Example:
+        >>> from humanbody.model.load import load_model
+        >>> from humanbody.model.subjects import winter_subject
+        >>> body = load_model(winter_subject())
+        >>> round(body_scale(body, stature_m=1.56), 2), round(body_scale(body), 2)
+        (0.9, 0.85)
     """
     lumbar_m = _lumbar_height_m(body_model)
     human_sole_m, human_head_m = _human_heights_m()
@@ -406,6 +384,13 @@ def human_skin(body_model: BodyModel, stature_m: float | None = None) -> tuple[S
         MissingDependencyError: example-robot-data's meshes are not installed.
         InputError: A bad ``stature_m``.
         ModelError: The model lacks a link or joint, or a segment has no length.
+
+    Example:
+        >>> from humanbody.model.load import load_model
+        >>> from humanbody.model.subjects import winter_subject
+        >>> parts = human_skin(load_model(winter_subject()), stature_m=1.56)
+        >>> len(parts), [(p.name, p.link) for p in parts[-2:]]
+        (23, [('left_knee', 'left_shank'), ('left_foot', 'left_foot')])
     """
     if not isinstance(body_model, BodyModel):
         raise InputError(
