@@ -3,7 +3,7 @@
 One module per concept:
 
 * [`trajectory`][humanbody.replay.trajectory]: the motion shown (``ReplayTrajectory``);
-* [`sources`][humanbody.replay.sources]: replays of simulations, inverse-dynamics results
+* [`sources`][humanbody.replay.sources]: replays of simulations, inverse-dynamics results,
   recorded trials and Winter's stride on any body, with each foot's ground reaction;
 * [`scene`][humanbody.replay.scene]: what is drawn and where it moves (``build_scene``,
   ``draw_frame``, ``build_animation``);
@@ -12,62 +12,34 @@ One module per concept:
   ``start_meshcat_server``);
 * [`skin`][humanbody.replay.skin]: the human look (example-robot-data's meshes).
 
-The names below load their module on first use, so that ``import humanbody.replay`` does
-not load meshcat or Pinocchio. docs/replay.md shows the pictures and the command line.
+The names below are re-exported here. Importing this package loads meshcat and Pinocchio;
+the command line imports it only to run a replay, never for ``--help``. docs/replay.md shows
+the pictures and the command line.
 """
 
 from __future__ import annotations
 
-from importlib import import_module
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:  # what static tools see; at run time the names load on first use
-    from .html import build_static_visualizer, write_replay_html
-    from .scene import (
-        FORCE_SCALE_M_PER_N,
-        LOOKS,
-        ReplayScene,
-        build_animation,
-        build_scene,
-        compute_ground_range_m,
-        compute_node_poses,
-        draw_frame,
-        link_ellipsoid,
-    )
-    from .server import MeshcatServer, ServeResult, serve_replay, start_meshcat_server
-    from .skin import SkinPart, human_skin
-    from .sources import (
-        replay_from_inverse,
-        replay_from_scaled_winter_stride,
-        replay_from_simulation,
-        replay_from_trial,
-    )
-    from .trajectory import ReplayTrajectory
-
-_EXPORTS = {
-    "FORCE_SCALE_M_PER_N": "scene",
-    "LOOKS": "scene",
-    "MeshcatServer": "server",
-    "ReplayScene": "scene",
-    "ReplayTrajectory": "trajectory",
-    "ServeResult": "server",
-    "SkinPart": "skin",
-    "build_animation": "scene",
-    "build_scene": "scene",
-    "build_static_visualizer": "html",
-    "compute_ground_range_m": "scene",
-    "compute_node_poses": "scene",
-    "draw_frame": "scene",
-    "human_skin": "skin",
-    "link_ellipsoid": "scene",
-    "replay_from_inverse": "sources",
-    "replay_from_scaled_winter_stride": "sources",
-    "replay_from_simulation": "sources",
-    "replay_from_trial": "sources",
-    "serve_replay": "server",
-    "start_meshcat_server": "server",
-    "write_replay_html": "html",
-}
+from .html import build_static_visualizer, write_replay_html
+from .scene import (
+    FORCE_SCALE_M_PER_N,
+    LOOKS,
+    ReplayScene,
+    build_animation,
+    build_scene,
+    compute_ground_range_m,
+    compute_node_poses,
+    draw_frame,
+    link_ellipsoid,
+)
+from .server import MeshcatServer, ServeResult, serve_replay, start_meshcat_server
+from .skin import SkinPart, human_skin
+from .sources import (
+    replay_from_inverse,
+    replay_from_scaled_winter_stride,
+    replay_from_simulation,
+    replay_from_trial,
+)
+from .trajectory import ReplayTrajectory
 
 __all__ = [
     "FORCE_SCALE_M_PER_N",
@@ -93,16 +65,3 @@ __all__ = [
     "start_meshcat_server",
     "write_replay_html",
 ]
-
-
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted({*globals(), *__all__})

@@ -134,8 +134,8 @@ def link_ellipsoid(body_model: BodyModel, link: str) -> Ellipsoid:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> thigh = link_ellipsoid(load_model(winter_subject()), "right_thigh")
-        >>> [round(float(a), 3) for a in sorted(thigh.semi_axes_m)]
-        [0.084, 0.102, 0.201]
+        >>> tuple(round(float(a), 3) for a in sorted(thigh.semi_axes_m))
+        (0.084, 0.102, 0.201)
     """
     model = body_model.model
     frame = model.frames[body_model.frame_id(link)]
@@ -409,8 +409,9 @@ def compute_node_poses(
         >>> body = load_model(winter_subject())
         >>> scene = build_scene(build_static_visualizer(), body)
         >>> poses = compute_node_poses(body, body.create_data(), scene, body.neutral())
-        >>> [path for path, _, _ in poses][:2]
-        ['humanbody/world', 'humanbody/world/body/pelvis']
+        >>> follow, pelvis = poses[:2]
+        >>> follow[0], pelvis[0]
+        ('humanbody/world', 'humanbody/world/body/pelvis')
     """
     pin.framesForwardKinematics(body_model.model, data, q)
     pelvis_x = float(data.oMf[scene.link_frame_ids[0]].translation[0])

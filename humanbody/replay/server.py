@@ -24,10 +24,8 @@ Example::
 
 from __future__ import annotations
 
-import argparse
 import atexit
 import contextlib
-import errno
 import os
 import queue
 import signal
@@ -37,20 +35,20 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TextIO
 
 import meshcat
 import numpy as np
-import tornado.ioloop
 import zmq
-from meshcat.servers.zmqserver import ZMQWebSocketBridge
 from meshcat.visualizer import ViewerWindow
 
 from .._validate import float_in_range, positive_float
 from ..exceptions import InputError, ReplayError
 from ..model.load import BodyModel
+from ._meshcat_process import FIRST_AUTO_PORT
 from .scene import _check_look, build_scene, compute_ground_range_m, draw_frame
 from .trajectory import ReplayTrajectory
 
@@ -59,84 +57,12 @@ __all__ = ["MeshcatServer", "ServeResult", "serve_replay", "start_meshcat_server
 # Live replay redraws at most this often [Hz]: a browser shows 60 frames/s at best.
 _LIVE_RATE_HZ = 50.0
 _LOOPBACK_HOSTS = ("127.0.0.1", "localhost", "::1")
-_FIRST_AUTO_PORT = 7000
-_AUTO_PORT_ATTEMPTS = 100
+# The server process runs _meshcat_process.py by its path: the file beside this one.
 _SERVER_BOOT = (
-    "import sys; from humanbody.replay.server import _run_meshcat_server;"
-    " sys.exit(_run_meshcat_server(sys.argv[1:]))"
+    "import runpy, sys; main = runpy.run_path(sys.argv[1])['_run_meshcat_server'];"
+    " sys.exit(main(sys.argv[2:]))"
 )
-# The folder holding the humanbody package (three levels up from humanbody/replay/server.py):
-# the server subprocess imports humanbody from there, so a source tree works too.
-_PACKAGE_PARENT = Path(__file__).resolve().parents[len(__name__.split(".")) - 1]
-
-
-def _run_meshcat_server(argv: Sequence[str]) -> int:
-    """Entry point of the server subprocess: meshcat's bridge, its web server bound to
-    ``--host`` only and its zmq socket to 127.0.0.1 on a port the system picks.
-
-    Prints ``zmq_url=…`` and ``web_url=…`` (or ``error=…``) on stdout, then serves until
-    killed or until the process ``--parent-pid`` is gone.
-    """
-    parser = argparse.ArgumentParser(prog="humanbody-meshcat-server")
-    parser.add_argument("--host", required=True)
-    parser.add_argument("--port", type=int, default=0, help="0: the first free from 7000")
-    parser.add_argument("--parent-pid", type=int, required=True)
-    args = parser.parse_args(argv)
-    chosen: list[int] = []
-
-    class LoopbackBridge(ZMQWebSocketBridge):
-        # meshcat's bridge calls app.listen(port) with no address, i.e. every interface.
-        def make_app(self):
-            app = super().make_app()
-            listen = app.listen
-
-            def listen_on_host(port: int, **kwargs):
-                candidates = (
-                    [args.port]
-                    if args.port
-                    else range(_FIRST_AUTO_PORT, _FIRST_AUTO_PORT + _AUTO_PORT_ATTEMPTS)
-                )
-                for candidate in candidates:
-                    try:
-                        server = listen(candidate, address=args.host, **kwargs)
-                    except OSError as error:
-                        if error.errno == errno.EADDRINUSE and not args.port:
-                            continue
-                        raise
-                    chosen.append(candidate)
-                    return server
-                raise OSError(
-                    errno.EADDRINUSE,
-                    f"no free port from {_FIRST_AUTO_PORT} to"
-                    f" {_FIRST_AUTO_PORT + _AUTO_PORT_ATTEMPTS - 1}",
-                )
-
-            app.listen = listen_on_host
-            return app
-
-    try:
-        bridge = LoopbackBridge(
-            zmq_url="tcp://127.0.0.1:*", host=args.host, port=args.port or _FIRST_AUTO_PORT
-        )
-    except (OSError, zmq.ZMQError) as error:
-        where = f"port {args.port}" if args.port else "a port"
-        reason = getattr(error, "strerror", None) or str(error)
-        print(f"error=cannot listen on {where} of {args.host}: {reason}", flush=True)
-        return 2
-    host = f"[{args.host}]" if ":" in args.host else args.host
-    bridge.web_url = f"http://{host}:{chosen[0]}/static/"
-    zmq_url = bridge.zmq_socket.getsockopt_string(zmq.LAST_ENDPOINT)
-    print(f"zmq_url={zmq_url}", flush=True)
-    print(f"web_url={bridge.web_url}", flush=True)
-
-    def exit_if_orphaned() -> None:
-        if os.getppid() != args.parent_pid:
-            tornado.ioloop.IOLoop.current().stop()
-
-    tornado.ioloop.PeriodicCallback(exit_if_orphaned, 250).start()
-    with contextlib.suppress(KeyboardInterrupt):
-        bridge.run()
-    return 0
+_SERVER_SCRIPT = str(Path(__file__).resolve().with_name("_meshcat_process.py"))
 
 
 class _LoopbackWindow(ViewerWindow):
@@ -244,7 +170,7 @@ def _validated_endpoint(host: object, port: object) -> tuple[str, int]:
         if isinstance(port, bool) or not isinstance(port, int) or not 1 <= port <= 65535:
             raise InputError(
                 f"port must be an integer from 1 to 65535, got {port!r} (leave it unset to"
-                f" take the first free port from {_FIRST_AUTO_PORT})"
+                f" take the first free port from {FIRST_AUTO_PORT})"
             )
     try:
         socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)
@@ -276,16 +202,12 @@ def start_meshcat_server(
     host, port_arg = _validated_endpoint(host, port)
     timeout_s = positive_float("timeout_s", timeout_s, "s")
     log = tempfile.NamedTemporaryFile(prefix="humanbody-meshcat-", suffix=".log", delete=False)
-    env = dict(os.environ)
-    # The subprocess imports humanbody: the same one as this process, from a source tree too.
-    env["PYTHONPATH"] = os.pathsep.join(
-        p for p in (str(_PACKAGE_PARENT), env.get("PYTHONPATH")) if p
-    )
     command = [
         sys.executable,
         "-u",
         "-c",
         _SERVER_BOOT,
+        _SERVER_SCRIPT,
         "--host",
         host,
         "--port",
@@ -300,7 +222,6 @@ def start_meshcat_server(
             stdin=subprocess.DEVNULL,
             stdout=subprocess.PIPE,
             stderr=log,
-            env=env,
             start_new_session=True,
         )
     except OSError as error:
@@ -453,7 +374,7 @@ def serve_replay(
     speed: float = 1.0,
     loop: bool = True,
     duration_s: float | None = None,
-    stream=None,
+    stream: TextIO | None = None,
     look: str = "ellipsoids",
     stature_m: float | None = None,
 ) -> ServeResult:

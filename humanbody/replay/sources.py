@@ -37,8 +37,8 @@ __all__ = [
     "replay_from_trial",
 ]
 
-#: Feet in the order of a replay's (n, 2, 3) force and centre-of-pressure arrays.
-FEET = ("right", "left")
+# Feet in the order of a replay's (n, 2, 3) force and centre-of-pressure arrays.
+_FEET = ("right", "left")
 
 
 def replay_from_simulation(body_model: BodyModel, simulation: object) -> ReplayTrajectory:
@@ -81,7 +81,7 @@ def replay_from_simulation(body_model: BodyModel, simulation: object) -> ReplayT
         pin.forwardKinematics(model, data, q[k])
         pin.updateFramePlacements(model, data)
         for group, side in enumerate(sides):
-            foot = FEET.index(side)
+            foot = _FEET.index(side)
             ids = body_model.contact_frame_ids[side]
             points = np.array([data.oMf[i].translation for i in ids])
             f = point_force[k, 4 * group : 4 * group + 4]
@@ -133,7 +133,7 @@ def replay_from_inverse(
     model, data = body_model.model, body_model.create_data()
     for k in range(n):
         pin.framesForwardKinematics(model, data, q[k])
-        for foot, side in enumerate(FEET):
+        for foot, side in enumerate(_FEET):
             grf = np.asarray(result.grf_in_world_N[side][k])  # type: ignore[attr-defined]
             x = float(result.cop_x_m[side][k])  # type: ignore[attr-defined]
             heel = data.oMf[body_model.contact_frame_ids[side][0]].translation
@@ -184,7 +184,7 @@ def _sole_points_m(body_model: BodyModel, q: np.ndarray) -> np.ndarray:
     points = np.empty((q.shape[0], 2, 4, 3))
     for k in range(q.shape[0]):
         pin.framesForwardKinematics(model, data, q[k])
-        for foot, side in enumerate(FEET):
+        for foot, side in enumerate(_FEET):
             for p, frame in enumerate(body_model.contact_frame_ids[side]):
                 points[k, foot, p] = data.oMf[frame].translation
     return points
@@ -257,7 +257,7 @@ def replay_from_scaled_winter_stride(body_model: BodyModel) -> ReplayTrajectory:
     mass_ratio = body_model.body_mass_kg / winter_body.body_mass_kg
     force = mass_ratio * recorded.contact_force_N
     cop = soles[:, :, 0].copy()  # every foot's heel; the loaded ones' centres below
-    for foot in range(len(FEET)):
+    for foot in range(len(_FEET)):
         on = recorded.contact_force_N[:, foot, 1] > 0.0
         heel_x, toe_x = winter_soles[on, foot, 0, 0], winter_soles[on, foot, -1, 0]
         along = (recorded.cop_m[on, foot, 0] - heel_x) / (toe_x - heel_x)
