@@ -26,6 +26,7 @@ from ..exceptions import InputError, ModelError
 from ..model.anthropometry import Ellipsoid, SegmentInertia, equivalent_ellipsoid
 from ..model.load import BodyModel
 from ..model.urdf import SEGMENT_COLOURS, SIDES
+from .skin import human_skin
 from .trajectory import ReplayTrajectory
 
 __all__ = [
@@ -167,13 +168,6 @@ def _neutral_extent(body_model: BodyModel) -> tuple[float, float]:
     return float(min(soles)), float(top)
 
 
-def _human_skin(body_model: BodyModel, stature_m: float | None):
-    # Imported here: trimesh (for the STL files) is loaded only for this look.
-    from .skin import human_skin
-
-    return human_skin(body_model, stature_m)
-
-
 def _check_look(body_model: BodyModel, look: str, stature_m: float | None) -> tuple:
     """Validate a ``look`` and ``stature_m`` pair; the fitted human skin for
     ``look="human"`` (its meshes found before anything is drawn or started), else ``()``.
@@ -184,7 +178,7 @@ def _check_look(body_model: BodyModel, look: str, stature_m: float | None) -> tu
     """
     look = one_of("look", look, LOOKS)
     if look == "human":
-        return _human_skin(body_model, stature_m)
+        return human_skin(body_model, stature_m)
     if stature_m is not None:
         raise InputError("stature_m sizes the human look only; pass look='human' with it")
     return ()
