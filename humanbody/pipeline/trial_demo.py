@@ -76,7 +76,8 @@ def run_trial_demo(
     from ..io.tables import write_inverse_csv
     from ..model.urdf import write_urdf
     from ..plots import plot_trial_moments, plot_trial_reactions
-    from ..replay.scene import replay_from_inverse, write_replay_html
+    from ..replay.html import write_replay_html
+    from ..replay.sources import replay_from_inverse
     from ..report.trial_demo import build_trial_report
     from .trial import (
         predict_with_winter_contact,
