@@ -5,12 +5,12 @@
 
 A manifest of ``--trials`` rows, alternately Winter's stride and the shipped subject01
 trial, run twice in the same process: once as a plain loop over
-[`run_trial`][humanbody.dataset.run.run_trial] (the very function each Dask task runs, so the
-same files are written), once by [`run_batch`][humanbody.dataset.run.run_batch] on a local
-cluster of ``--workers`` processes. Reports the wall times, the ratio (with and without the
-cluster's start), and the engine's own cost per task: the round trip of a trivial task
-(submit, run, result, one at a time) and the time per task of a burst of them.
-Run on demand; the tests do not run it.
+``humanbody.dataset.trial_job.run_trial`` (the very function each Dask task runs, so the
+same files are written), once by ``humanbody.dataset.run.run_batch`` on a local cluster of
+``--workers`` processes. Reports the wall times, the ratio (with and without the cluster's
+start), and the engine's own cost per task: the round trip of a trivial task (submit, run,
+result, one at a time) and the time per task of a burst of them. Run on demand; the tests
+do not run it.
 """
 
 from __future__ import annotations
@@ -39,10 +39,15 @@ def _rows(n: int) -> list[dict]:
     ]
 
 
-def _engine_overhead(workers: int, n_round_trips: int = 200, n_burst: int = 1000) -> dict:
-    from humanbody.dataset.run import _dask_client, _noop
+def _noop(value: object = None) -> object:
+    """A trivial task: the engine's round trip."""
+    return value
 
-    with _dask_client(workers, None) as client:
+
+def _engine_overhead(workers: int, n_round_trips: int = 200, n_burst: int = 1000) -> dict:
+    from humanbody.dataset.run import dask_client
+
+    with dask_client(workers, None) as client:
         client.submit(_noop, 0, pure=False).result()  # warm
         times = []
         for i in range(n_round_trips):
@@ -68,7 +73,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
 
-    from humanbody.dataset.run import _dask_client, manifest_specs, run_batch, run_trial
+    from humanbody.dataset.manifest import manifest_specs
+    from humanbody.dataset.run import dask_client, run_batch
+    from humanbody.dataset.trial_job import run_trial
 
     rows = _rows(args.trials)
     specs = manifest_specs(rows)
@@ -92,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
         )
 
         # The same on a cluster already up (the cost of starting it left out).
-        with _dask_client(args.workers, None) as client:  # the cluster run_batch starts
+        with dask_client(args.workers, None) as client:  # the cluster run_batch starts
             client.run(lambda: __import__("humanbody.pipeline.trial"))  # import, as a warm pool
             started = time.perf_counter()
             run_batch(rows, tmp / "warm", scheduler=client.scheduler.address, progress=False)

@@ -1,15 +1,14 @@
-"""Speed benchmark of humanbody against MuJoCo and the C++ ABA limit (issue 6), and of an
-OpenSim trial's inverse dynamics against OpenSim's InverseDynamicsTool (issue 11).
-
-Runs the same measurements as ``humanbody bench`` (see :mod:`humanbody.cli.bench` for
-what is measured and how), in one process, and prints the table; ``--json`` prints the
-JSON document and ``--out FILE`` writes it too. MuJoCo is optional
-(``pip install "humanbody[bench]"``), and so is OpenSim (``pip install
-"humanbody[opensim]"``): without either, its measurements are skipped with a note.
+"""The speed benchmark from a checkout: the same as ``humanbody bench`` (same options, same
+table, same JSON document), whose measurements are in ``benchmarks/humanbody_bench``.
 
     python benchmarks/bench.py                 # about a minute
     python benchmarks/bench.py --quick         # a few seconds, noisier
     python benchmarks/bench.py --trial-only    # the trial against OpenSim's tool, ~15 s
+    python benchmarks/bench.py --json --out bench.json
+
+MuJoCo (``pip install "humanbody[bench]"``) and OpenSim (``pip install
+"humanbody[opensim]"``) are optional: without either, its measurements are skipped with a
+note. What is measured, and one run's figures: docs/performance.md.
 """
 
 from __future__ import annotations

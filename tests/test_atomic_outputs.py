@@ -94,12 +94,12 @@ def _full_disk_mock(monkeypatch, after_bytes: int = 100):
 
 def _params_file(folder: Path) -> Path:
     """A ``tune --json`` file, so that ``inverse --params`` needs no tuning."""
-    from humanbody.cli.inverse import _params_of
     from humanbody.contact.law import ContactParams
+    from humanbody.pipeline.documents import contact_params_document
 
     path = folder / "tune.json"
     contact = ContactParams(5.0e4, 5.0e4, 300.0, 300.0)
-    path.write_text(json.dumps({"params": _params_of(contact, np.zeros((4, 2)))}))
+    path.write_text(json.dumps({"params": contact_params_document(contact, np.zeros((4, 2)))}))
     return path
 
 

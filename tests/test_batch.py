@@ -1,5 +1,5 @@
 """Tests of batched rollouts (humanbody.dynamics.batch) against the single-rollout path, and of the
-benchmark command (humanbody.cli.bench)."""
+benchmark command (humanbody.cli.bench, benchmarks/humanbody_bench)."""
 
 from __future__ import annotations
 

@@ -23,16 +23,12 @@ import pytest
 from opensim_peer import require_opensim
 
 from humanbody.cli.main import main as humanbody_main
-from humanbody.dataset.run import (
-    SUMMARY_COLUMNS,
-    find_setups,
-    inverse_document,
-    load_trial,
-    manifest_specs,
-    read_manifest,
-    run_batch,
-)
+from humanbody.dataset.manifest import find_setups, load_trial, manifest_specs, read_manifest
+from humanbody.dataset.run import run_batch
+from humanbody.dataset.summary import SUMMARY_COLUMNS
 from humanbody.exceptions import InputError
+from humanbody.pipeline.documents import round_document
+from humanbody.pipeline.inverse import run_inverse
 
 
 @pytest.fixture(autouse=True, scope="module")
@@ -49,12 +45,6 @@ def _engine_and_peer():
 DATA = Path(__file__).resolve().parents[1] / "humanbody" / "data" / "opensim_subject01_walk1"
 SETUP = "subject01_Setup_InverseDynamics.xml"
 TIMEOUT_S = 180.0
-
-
-def _round(document):
-    from humanbody.cli.inverse import _round as cli_round
-
-    return cli_round(document)
 
 
 def _copy_subject01(folder: Path, *, corrupt: bool = False) -> Path:
@@ -198,8 +188,8 @@ def test_summary_equals_the_single_trial_functions_and_a_rerun_does_no_work(
     specs = {s.trial: s for s in read_manifest(manifest)}
     for name in ("winter", "s01", "s01_heavy"):
         trial = load_trial(specs[name])
-        inverse = _round(dict(run_trial_inverse(trial).metrics))
-        tune = _round(dict(tune_trial_contact(trial).metrics))
+        inverse = round_document(dict(run_trial_inverse(trial).metrics))
+        tune = round_document(dict(tune_trial_contact(trial).metrics))
         row = summary.row(name)
         for key, value in inverse.items():
             assert row[f"inverse_{key}" if key in tune else key] == value, (name, key)
@@ -220,8 +210,8 @@ def test_summary_equals_the_single_trial_functions_and_a_rerun_does_no_work(
         printed = capsys.readouterr().out
         assert (out / "s01" / f"{command}.json").read_text(encoding="utf-8") == printed
     trial = load_trial(specs["s01_heavy"])
-    assert json.loads((out / "s01_heavy" / "inverse.json").read_text()) == _round(
-        inverse_document(trial)
+    assert json.loads((out / "s01_heavy" / "inverse.json").read_text()) == (
+        run_inverse(trial=trial).document
     )
 
     # summary.csv holds the same rows; the page shows both kinds of window.

@@ -1,5 +1,7 @@
-"""``humanbody bench``'s trial measurement: an OpenSim trial's inverse dynamics (from its
-files, and the core alone) against OpenSim's InverseDynamicsTool in the same run.
+"""``humanbody bench``'s trial measurement (``benchmarks/humanbody_bench/trial.py``): an
+OpenSim trial's inverse dynamics (from its files, and the core alone) against OpenSim's
+InverseDynamicsTool in the same run; and the command as a thin entry point to the
+checkout's benchmarks.
 
 Only the document's shape is tested (keys present, positive finite numbers): speed is
 reported by the bench, never asserted by a test.
@@ -11,10 +13,11 @@ import json
 import math
 
 import pytest
+from humanbody_bench import DEFAULT_TRIAL_SETUP, TRIAL_STAGES, format_report
+from humanbody_bench.run import compute_ratios
 from opensim_peer import require_opensim
 
 from humanbody.cli import bench as cli_bench
-from humanbody.cli.bench import TRIAL_STAGES, format_report
 
 TIMINGS = ("trial_id_from_files", "trial_core_id", "opensim_id_tool", *TRIAL_STAGES)
 RATIOS = ("trial_id_vs_opensim_id_tool", "trial_core_id_vs_opensim_id_tool")
@@ -41,17 +44,17 @@ def test_trial_only_quick_bench_reports_the_trial_keys(capsys):
     assert document["ratios"]["trial_core_id_vs_opensim_id_tool"] == pytest.approx(
         timings["trial_core_id"] / timings["opensim_id_tool"], rel=1e-12
     )
-    assert document["settings"]["trial_setup"] == cli_bench.DEFAULT_TRIAL_SETUP
+    assert document["settings"]["trial_setup"] == DEFAULT_TRIAL_SETUP
     report = format_report(document)
     assert "trial_id_vs_opensim_id_tool" in report and "InverseDynamicsTool" in report
 
 
 def test_full_bench_ratios_include_the_trial():
     timings = {"trial_id_from_files": 2.0, "trial_core_id": 0.5, "opensim_id_tool": 4.0}
-    ratios = cli_bench._ratios(timings)
+    ratios = compute_ratios(timings)
     assert ratios["trial_id_vs_opensim_id_tool"] == 0.5
     assert ratios["trial_core_id_vs_opensim_id_tool"] == 0.125
-    assert cli_bench._ratios({})["trial_id_vs_opensim_id_tool"] is None
+    assert compute_ratios({})["trial_id_vs_opensim_id_tool"] is None
 
 
 def test_bad_trial_options_exit_1_with_one_line(tmp_path, capsys):
@@ -63,3 +66,17 @@ def test_bad_trial_options_exit_1_with_one_line(tmp_path, capsys):
         assert cli_bench.main(argv) == 1, argv
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and message in err and "Traceback" not in err, err
+
+
+def test_the_default_trial_is_the_shipped_one():
+    from pathlib import Path
+
+    assert Path(DEFAULT_TRIAL_SETUP).is_file(), DEFAULT_TRIAL_SETUP
+
+
+def test_without_the_checkout_bench_says_so_in_one_line(tmp_path, monkeypatch, capsys):
+    """From an installed wheel (no benchmarks/ beside the package): exit 1, one line."""
+    monkeypatch.setattr(cli_bench, "BENCHMARKS_DIR", tmp_path / "benchmarks")
+    assert cli_bench.main(["--quick"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "source checkout" in err and "pip install -e ." in err, err

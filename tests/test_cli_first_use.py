@@ -21,7 +21,7 @@ import pytest
 
 #: Libraries that cost from 0.1 s to a second each to import.
 HEAVY = ("meshcat", "matplotlib", "numba", "yourdfpy", "opensim", "pinocchio", "scipy")
-COMMANDS = ("urdf", "inverse", "tune", "simulate", "replay", "bench", "demo")
+COMMANDS = ("urdf", "inverse", "tune", "simulate", "replay", "bench", "batch", "demo")
 TIMEOUT_S = 120
 
 
@@ -123,22 +123,22 @@ def test_every_default_and_an_example_in_the_help():
 
 
 def test_help_repeats_the_fit_default():
-    from humanbody.cli import inverse as cli_inverse
+    from humanbody.cli import args as cli_args
     from humanbody.dynamics.tuning import DEFAULT_MOMENT_WEIGHT
 
-    assert cli_inverse._DEFAULT_MOMENT_WEIGHT == DEFAULT_MOMENT_WEIGHT
+    assert cli_args.DEFAULT_MOMENT_WEIGHT == DEFAULT_MOMENT_WEIGHT
 
 
 def _slow_command(ready: str) -> list[str]:
     """A ``humanbody urdf`` whose run waits (printing ``ready`` first), for signals."""
     code = (
         "import sys, time\n"
-        "from humanbody.cli import main as cli\n"
+        "from humanbody.cli import main as cli, urdf\n"
         "def waiting(args):\n"
         f"    print({ready!r}, flush=True)\n"
         "    time.sleep(60)\n"
         "    return 0\n"
-        "cli._run_urdf = waiting\n"
+        "urdf.run = waiting\n"
         "sys.exit(cli.main(['urdf']))\n"
     )
     return [sys.executable, "-c", code]
@@ -185,10 +185,10 @@ class _Terminal(io.StringIO):
 
 
 def test_progress_bar_only_on_a_terminal():
-    from humanbody.pipeline.demo import _Progress
+    from humanbody.pipeline.progress import StepProgress
 
     for stream, drawn in ((io.StringIO(), False), (_Terminal(), True)):
-        progress = _Progress(stream, 1)
+        progress = StepProgress(stream, 1)
         since = progress.begin("fitting")
         show = progress.bar("fit")
         for done in range(0, 11):

@@ -292,18 +292,16 @@ def test_power_law_cli_options_and_params_file(tmp_path):
     import argparse
     import json
 
-    from humanbody.cli.inverse import (
-        _fit_options,
-        _params_of,
-        _read_params,
-        add_tune_arguments,
-        main,
-    )
+    from humanbody.cli.inverse import main
+    from humanbody.cli.tune import add_arguments as add_tune_arguments
+    from humanbody.cli.tune import tune_options
+    from humanbody.pipeline.documents import contact_params_document as _params_of
+    from humanbody.pipeline.documents import read_contact_params as _read_params
 
     parser = argparse.ArgumentParser()
     add_tune_arguments(parser)
-    assert _fit_options(parser.parse_args([]))["vertical_exponent"] == 1.0
-    assert _fit_options(parser.parse_args(["--vertical-exponent", "0.6"]))[
+    assert tune_options(parser.parse_args([])).fit_options()["vertical_exponent"] == 1.0
+    assert tune_options(parser.parse_args(["--vertical-exponent", "0.6"])).fit_options()[
         "vertical_exponent"
     ] == pytest.approx(0.6)
     for bad in ("0", "3.5", "soft"):

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from humanbody_bench.scenario import build_scenario
 
-from humanbody.cli.bench import _scenario
 from humanbody.contact.law import ContactParams, ContactState, step_contact_forces
 from humanbody.dynamics import _kernels
 from humanbody.dynamics.forward import _FootArrays, simulate
@@ -99,7 +99,7 @@ def test_kernel_follows_the_per_point_law(clamp, friction):
 def test_simulation_reads_and_writes_pinocchio_memory_in_place(monkeypatch):
     """The kernel works on views of data.oMi, data.v and fext (no copies) on this
     Pinocchio, and the copying fallback gives the same trajectory to the last bit."""
-    s = _scenario()
+    s = build_scenario()
     model = s.body.model
     data = model.createData()
     fext = pin.StdVec_Force()

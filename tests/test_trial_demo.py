@@ -28,8 +28,7 @@ def report(tmp_path_factory):
     from humanbody.pipeline.trial_demo import run_trial_demo
 
     out = tmp_path_factory.mktemp("demo") / "trial"
-    documents = run_trial_demo(SETUP, out)
-    return out, documents
+    return out, run_trial_demo(SETUP, out).documents
 
 
 @pytest.mark.slow

@@ -20,9 +20,8 @@ import sys
 import threading
 from collections.abc import Callable, Sequence
 from importlib import import_module
-from pathlib import Path
 
-from ..exceptions import HumanbodyError, InputError
+from ..exceptions import HumanbodyError
 
 __all__ = [
     "EXIT_BAD_USAGE",
@@ -90,148 +89,43 @@ class _HelpFormatter(argparse.HelpFormatter):
         return "\n".join(paragraphs)
 
 
-def _add_urdf_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--sex", choices=("female", "male"), default="female", help="sex")
-    parser.add_argument("--mass-kg", type=float, default=56.7, help="body mass [kg]")
-    parser.add_argument("--height-m", type=float, default=1.56, help="stature [m]")
-    parser.add_argument(
-        "--winter",
-        action="store_true",
-        help="Winter's (1990) subject with segment lengths from his markers "
-        "(ignores --sex, --mass-kg, --height-m)",
-    )
-    parser.add_argument(
-        "--upper-body",
-        action=argparse.BooleanOptionalAction,
-        default=True,
-        help="lump head, trunk and arms onto the pelvis, or leave them out",
-    )
-    parser.add_argument(
-        "--name",
-        default=None,
-        help="robot name in the URDF (default: from the sex, mass and stature, e.g."
-        " female_56p7kg_1p56m)",
-    )
-    parser.add_argument(
-        "--implausible",
-        action="store_true",
-        help="accept a body outside the plausible ranges (10-300 kg, BMI 12-60 kg/m²)",
-    )
-    parser.add_argument("--out", default="humanbody.urdf", help="output file (.urdf)")
-    parser.add_argument(
-        "--force", action="store_true", help="replace an existing file (and its mesh)"
-    )
-
-
-def _with_flags(message: str, args: argparse.Namespace) -> str:
-    """A subject's error with the options that gave the values named in front, and the
-    override named as the option it is."""
-    flags = [
-        f"{flag} {value:g}"
-        for flag, key, value in (
-            ("--mass-kg", "body_mass_kg", args.mass_kg),
-            ("--height-m", "height_m", args.height_m),
-        )
-        if key in message
-    ]
-    message = message.replace("pass check_plausible=False", "pass --implausible")
-    return f"{', '.join(flags)}: {message}" if flags else message
-
-
-def _run_urdf(args: argparse.Namespace) -> int:
-    from ..model.anthropometry import Subject, compute_body_segments
-    from ..model.load import load_model
-    from ..model.subjects import winter_subject
-    from ..model.urdf import write_urdf
-
-    out = Path(args.out)
-    if out.exists() and not out.is_dir() and not args.force:
-        raise InputError(f"--out {args.out!r} exists; pass --force to replace it")
-    if args.winter:
-        subject = winter_subject()
-    else:
-        try:
-            subject = Subject(
-                sex=args.sex,
-                body_mass_kg=args.mass_kg,
-                height_m=args.height_m,
-                name=args.name
-                or f"{args.sex}_{args.mass_kg:g}kg_{args.height_m:g}m".replace(".", "p"),
-                check_plausible=not args.implausible,
-            )
-        except InputError as error:
-            raise InputError(_with_flags(str(error), args)) from None
-    path = write_urdf(args.out, subject, upper_body=args.upper_body, overwrite=args.force)
-    body = load_model(path)
-    segments = compute_body_segments(subject, upper_body=args.upper_body)
-    print(f"wrote {path} ({subject.sex}, {subject.body_mass_kg:g} kg, {subject.height_m:g} m)")
-    print(f"  model mass {body.body_mass_kg:.3f} kg, {body.model.nq} q, {body.model.nv} v")
-    for seg in [segments.pelvis, *segments.segments.values()]:
-        print(f"  {seg.name:<12} {seg.mass_kg:7.3f} kg  length {seg.length_m:6.3f} m")
-    return 0
-
-
-#: Sub-commands: name → (module, add, run, help, examples). The module is imported, and its
-#: ``add`` function called, only for the command being run.
-_COMMANDS: dict[str, tuple[str, str, str, str, str]] = {
+#: Sub-commands: name → (help, examples). Each is the module ``humanbody.cli.<name>``, with
+#: ``add_arguments(parser)`` and ``run(args) -> int``; only the one being run is imported.
+_COMMANDS: dict[str, tuple[str, str]] = {
     "urdf": (
-        "cli.main",
-        "_add_urdf_arguments",
-        "_run_urdf",
         "write the URDF of a subject",
         "humanbody urdf --winter --out winter.urdf\n"
         "humanbody urdf --sex male --mass-kg 80 --height-m 1.8 --out male.urdf --force",
     ),
     "inverse": (
-        "cli.inverse",
-        "add_inverse_arguments",
-        "run_inverse",
         "inverse dynamics of Winter's stride or an OpenSim trial (measured and tuned contact)",
         "humanbody inverse --json --csv inverse.csv --plots plots/\n"
         "humanbody inverse --opensim-setup subject01_Setup_InverseDynamics.xml --sto m.sto",
     ),
     "tune": (
-        "cli.inverse",
-        "add_tune_arguments",
-        "run_tune",
         "tune the contact constants K and D against a trial's ground reactions",
         "humanbody tune --json > tune.json   # then: humanbody inverse --params tune.json\n"
         "humanbody tune --tradeoff 0,0.1,0.3 --plots plots/",
     ),
     "simulate": (
-        "cli.simulate",
-        "add_arguments",
-        "run",
         "forward simulation of the underactuated model (single support or stride)",
         "humanbody simulate --json --plots plots/\nhumanbody simulate --stride --contact nominal",
     ),
     "replay": (
-        "cli.replay",
-        "add_arguments",
-        "run",
         "replay a motion in meshcat (live server or self-contained HTML)",
         "humanbody replay --serve            # open the printed URL; Ctrl-C stops\n"
         "humanbody replay --html walk.html --force",
     ),
     "bench": (
-        "cli.bench",
-        "add_arguments",
-        "run",
         "speed benchmark against MuJoCo, the C++ ABA limit and OpenSim's inverse dynamics",
         "humanbody bench --quick\nhumanbody bench --json --out bench.json",
     ),
     "batch": (
-        "cli.batch",
-        "add_arguments",
-        "run",
         "run inverse, tune (and simulate) on many trials of a manifest, on Dask",
         "humanbody batch trials.csv --out results/   # then open results/summary.html\n"
         "humanbody batch trials.csv --out results/ --scheduler tcp://host:8786",
     ),
     "demo": (
-        "pipeline.demo",
-        "add_arguments",
-        "run",
         "the main job: model, inverse dynamics, tuning, simulation, report",
         "humanbody demo                      # writes humanbody-demo/, open its index.html\n"
         "humanbody demo --out report --force\n"
@@ -249,7 +143,7 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; ``command``'s sub-parser has its options (the others only their help)."""
     from .. import __version__
 
-    examples = "\n".join(v[4].splitlines()[0] for v in _COMMANDS.values())
+    examples = "\n".join(v[1].splitlines()[0] for v in _COMMANDS.values())
     parser = argparse.ArgumentParser(
         prog="humanbody",
         description="Human gait dynamics on Pinocchio: body model, contact, inverse and "
@@ -262,7 +156,7 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"humanbody {__version__}")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
-    for name, (module_name, add_name, run_name, help_text, examples) in _COMMANDS.items():
+    for name, (help_text, examples) in _COMMANDS.items():
         sub = subparsers.add_parser(
             name,
             help=help_text,
@@ -272,13 +166,9 @@ def _parser(command: str | None = None) -> argparse.ArgumentParser:
         )
         if name != command:
             continue
-        module = (
-            sys.modules[__name__]
-            if module_name == "cli.main"
-            else import_module(f"humanbody.{module_name}")
-        )
-        getattr(module, add_name)(sub)
-        sub.set_defaults(func=getattr(module, run_name))
+        module = import_module(f"humanbody.cli.{name}")
+        module.add_arguments(sub)
+        sub.set_defaults(func=module.run)
     return parser
 
 

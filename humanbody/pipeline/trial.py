@@ -4,10 +4,9 @@ The functions here are what ``humanbody inverse --opensim-setup`` and ``humanbod
 --opensim-setup`` run; they take any [`Trial`][humanbody.trial.types.Trial].
 
 Metrics of the joint moments (against the trial's reference moments) use the keys of
-[`compute_metrics`][humanbody.compare.compute_metrics]:
-``{joint}_moment_rmse_Nm_per_kg`` and
-``{joint}_moment_r`` for the right leg, the same with a ``left_`` prefix for the left leg,
-each over that foot's stance (``phase="stance"``) or over every sample
+[`compute_metrics`][humanbody.compare.compute_metrics]: ``{joint}_moment_rmse_Nm_per_kg``
+and ``{joint}_moment_r`` for the right leg, the same with a ``left_`` prefix for the left
+leg, each over that foot's stance (``phase="stance"``) or over every sample
 (``phase="whole_trial"``); and the root residual's RMS. Metrics of the ground reactions
 (``grf_vertical_rmse_bw``, ``grf_vertical_r``, ``grf_horizontal_*`` and ``left_*``) are over
 each foot's stance, in body weights.
@@ -74,11 +73,10 @@ def _inverse_options(trial: Trial) -> dict:
 
 
 def with_opensim_reference(trial: Trial, setup_path: str | os.PathLike[str]) -> Trial:
-    """The trial with OpenSim's own inverse dynamics of its setup as reference moments,
-    run now
+    """The trial with OpenSim's own inverse dynamics of its setup as reference moments, run
+    now
     ([`run_opensim_inverse_dynamics`][humanbody.io.opensim_tool.run_opensim_inverse_dynamics];
-    needs the
-    ``opensim`` package)."""
+    needs the ``opensim`` package)."""
     from dataclasses import replace
 
     from ..io.opensim_model import _import_opensim
@@ -172,7 +170,16 @@ class TrialInverse:
 def run_trial_inverse(trial: Trial, *, body: BodyModel | None = None) -> TrialInverse:
     """Inverse dynamics of a trial with each foot's measured reaction at its centre of
     pressure, with the free moment
-    ([`inverse_dynamics`][humanbody.dynamics.inverse.inverse_dynamics])."""
+    ([`inverse_dynamics`][humanbody.dynamics.inverse.inverse_dynamics]).
+
+    Args:
+        trial: The trial.
+        body: Its model, when already built (else built from its subject).
+
+    Returns:
+        The result and its metrics against the reference moments
+        ([`TrialInverse`][humanbody.pipeline.trial.TrialInverse]).
+    """
     if not isinstance(trial, Trial):
         raise InputError(f"trial must be a humanbody Trial, got {type(trial).__name__}")
     body = _body(trial, body)
@@ -245,9 +252,9 @@ class TrialTuning:
 
 
 def tune_trial_contact(trial: Trial, *, body: BodyModel | None = None, **options) -> TrialTuning:
-    """Tune the soft contact ([`fit_contact`][humanbody.dynamics.tuning.fit_contact]) against a
-    trial's measured
-    reactions, both feet on their own motion; ``options`` go to ``fit_contact``."""
+    """Tune the soft contact ([`fit_contact`][humanbody.dynamics.tuning.fit_contact]) against
+    a trial's measured reactions, both feet on their own motion; ``options`` go to
+    ``fit_contact`` (``left_foot`` is ignored: both feet are the trial's)."""
     from ..dynamics.tuning import fit_contact
 
     body = _body(trial, body)
@@ -271,7 +278,13 @@ def scale_contact_to_body_weight(
     contact: ContactParams, from_mass_kg: float, to_mass_kg: float
 ) -> ContactParams:
     """Contact constants for another body weight: stiffnesses and dampings scaled by the
-    ratio of masses (the same sinking under the same share of body weight)."""
+    ratio of masses (the same sinking under the same share of body weight).
+
+    Example:
+        >>> scaled = scale_contact_to_body_weight(ContactParams(5e4, 4e4, 300.0, 200.0), 50, 75)
+        >>> scaled.K_x_N_per_m, scaled.D_y_Ns_per_m
+        (75000.0, 300.0)
+    """
     from dataclasses import replace
 
     ratio = float(to_mass_kg) / float(from_mass_kg)

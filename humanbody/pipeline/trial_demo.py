@@ -1,12 +1,13 @@
 """The whole report for a user's own OpenSim trial (``humanbody demo --opensim-setup``).
 
-From an InverseDynamicsTool setup it writes, into one folder:
+[`run_trial_demo`][humanbody.pipeline.trial_demo.run_trial_demo] calls the inverse and
+tuning stages on the trial and writes, into one folder:
 
 * ``<trial>.urdf`` (+ ``meshes/unit_sphere.obj``): the subject's model;
 * ``inverse.json``, ``inverse.csv``, ``moments.sto``: inverse dynamics with each foot's
-  measured reaction, compared with OpenSim's own inverse dynamics of the same setup, run
-  in the same process
-  ([`humanbody.pipeline.trial.with_opensim_reference`][humanbody.pipeline.trial.with_opensim_reference]);
+  measured reaction, compared with OpenSim's own inverse dynamics of the same setup, run in
+  the same process
+  ([`with_opensim_reference`][humanbody.pipeline.trial.with_opensim_reference]);
 * ``tune.json``: the contact tuned on the trial, and the cross-trial test (Winter's tuned
   contact scaled by body weight);
 * ``plots/``: the joint moments against OpenSim's, the tuned contact's reactions;
@@ -23,13 +24,14 @@ from __future__ import annotations
 
 import json
 import os
-import sys
-import time
 from pathlib import Path
+from typing import TextIO
+
+from .demo import DemoResult
+from .progress import StepProgress
 
 __all__ = ["TRIAL_DEMO_FILES", "run_trial_demo"]
 
-#: Every file the trial report writes, relative to its folder (``{name}``: the trial's).
 TRIAL_DEMO_FILES = (
     "{name}.urdf",
     "meshes/unit_sphere.obj",
@@ -42,12 +44,11 @@ TRIAL_DEMO_FILES = (
     "replay.html",
     "index.html",
 )
+"""Every file the trial report writes, relative to its folder (``{name}``: the trial's)."""
 
 
 def _json(path: Path, document: dict) -> None:
-    from ..cli.inverse import _round
-
-    path.write_text(json.dumps(_round(document), indent=1) + "\n", encoding="utf-8")
+    path.write_text(json.dumps(document, indent=1) + "\n", encoding="utf-8")
 
 
 def run_trial_demo(
@@ -56,8 +57,8 @@ def run_trial_demo(
     *,
     force: bool = False,
     bsip: str = "dumas2007",
-    stream=None,
-) -> dict:
+    progress: TextIO | None = None,
+) -> DemoResult:
     """Run the pipeline on an OpenSim trial and write its report (module docstring).
 
     Args:
@@ -65,12 +66,15 @@ def run_trial_demo(
         out_dir: The folder to write (replaced as a whole with ``force``).
         force: Replace a non-empty folder.
         bsip: Body inertials: ``"dumas2007"``, ``"winter1990"`` or ``"model"``.
-        stream: Where progress goes (default stderr).
+        progress: Where the step lines go (e.g. ``sys.stderr``); ``None``: nowhere.
 
     Returns:
-        ``{"inverse": ..., "tune": ...}``, the JSON documents written.
+        The folder, its files and the ``inverse`` and ``tune`` documents written.
+
+    Raises:
+        InputError: The folder is not empty (without ``force``), or a bad setup.
+        MissingDependencyError: ``opensim`` is not installed.
     """
-    from ..cli.inverse import _params_of, _trial_summary
     from ..compare import plot_trial_moments, plot_trial_reactions
     from ..io.opensim_trial import load_opensim_trial
     from ..io.staging import staged_folder, write_text_atomic
@@ -78,70 +82,50 @@ def run_trial_demo(
     from ..model.urdf import write_urdf
     from ..replay.scene import replay_from_inverse, write_replay_html
     from ..report.trial_demo import build_trial_report
-    from .trial import (
-        predict_with_winter_contact,
-        run_trial_inverse,
-        tune_trial_contact,
-        with_opensim_reference,
-        write_moments_sto,
-    )
+    from .inverse import run_inverse
+    from .trial import with_opensim_reference, write_moments_sto
+    from .tune import TuneOptions, run_tune
 
-    stream = stream or sys.stderr
     out = Path(out_dir)
-    started = time.perf_counter()
-    steps = 6
-
-    def step(k: int, what: str) -> None:
-        print(f"[{k}/{steps}] {what} …", file=stream, flush=True)
-
+    steps = StepProgress(progress, 6)
     with staged_folder(out, force=force, what="the trial report") as staging:
-        step(1, "reading the trial (OpenSim setup, model posed with opensim)")
-        trial = load_opensim_trial(setup_path, bsip=bsip)
-        trial = with_opensim_reference(trial, setup_path)
-        files = [name.format(name=trial.name) for name in TRIAL_DEMO_FILES]
+        steps.begin("reading the trial (OpenSim setup, model posed with opensim)")
+        trial = with_opensim_reference(load_opensim_trial(setup_path, bsip=bsip), setup_path)
+        files = tuple(name.format(name=trial.name) for name in TRIAL_DEMO_FILES)
         (staging / "plots").mkdir()
         write_urdf(staging / files[0], trial.subject)
 
-        step(2, "inverse dynamics with the measured reactions, against OpenSim's")
-        inverse_run = run_trial_inverse(trial)
-        inverse = {
-            "trial": _trial_summary(trial),
-            "metrics_measured_grf": dict(inverse_run.metrics),
-            "metrics_measured_grf_whole_trial": dict(inverse_run.metrics_whole_trial),
-        }
-        _json(staging / "inverse.json", inverse)
+        steps.begin("inverse dynamics with the measured reactions, against OpenSim's")
+        inverse_run = run_inverse(trial=trial)
+        body = inverse_run.body
+        _json(staging / "inverse.json", inverse_run.document)
         write_inverse_csv(staging / "inverse.csv", inverse_run.result)
         write_moments_sto(staging / "moments.sto", inverse_run.result)
         plot_trial_moments(inverse_run.result, trial, staging / "plots" / "trial_moments.png")
 
-        step(3, "contact tuning on the trial, and Winter's contact on it")
-        tuning = tune_trial_contact(trial, body=inverse_run.body)
-        tune = {
-            "trial": _trial_summary(trial),
-            "params": _params_of(tuning.fit.params, tuning.fit.sole_offsets_m),
-            "metrics": dict(tuning.metrics),
-            "cross_trial_winter_contact": predict_with_winter_contact(
-                trial, body=inverse_run.body
-            ),
-        }
+        steps.begin("contact tuning on the trial, and Winter's contact on it")
+        tune_run = run_tune(TuneOptions(), trial=trial, body=body)
+        # The report's tune.json has never carried the fit's diagnostics.
+        tune = {k: v for k, v in tune_run.document.items() if k != "diagnostics"}
         _json(staging / "tune.json", tune)
         plot_trial_reactions(
-            {"tuned contact": tuning.fit.result}, trial, staging / "plots" / "trial_grf.png"
+            {"tuned contact": tune_run.fit.result}, trial, staging / "plots" / "trial_grf.png"
         )
 
-        step(4, "replay of the trial (self-contained HTML)")
-        motion = replay_from_inverse(inverse_run.body, trial.trajectory, inverse_run.result)
-        write_replay_html(staging / "replay.html", inverse_run.body, motion, overwrite=True)
+        steps.begin("replay of the trial (self-contained HTML)")
+        motion = replay_from_inverse(body, trial.trajectory, inverse_run.result)
+        write_replay_html(staging / "replay.html", body, motion, overwrite=True)
 
-        step(5, "report")
-        write_text_atomic(staging / "index.html", build_trial_report(inverse, tune, files))
+        steps.begin("report")
+        report = build_trial_report(inverse_run.document, tune, files)
+        write_text_atomic(staging / "index.html", report)
         missing = [name for name in files if not (staging / name).is_file()]
         if missing:  # a bug of ours, not the user's: say so plainly
             raise RuntimeError(f"the trial report did not write {missing}")
-        step(6, f"moving the report into {out}/")
-    print(
-        f"wrote {len(files)} files into {out}/ in {time.perf_counter() - started:.0f} s;"
-        f" open {out / 'index.html'}",
-        file=stream,
+        steps.begin(f"moving the report into {out}/")
+    steps.say(
+        f"wrote {len(files)} files into {out}/ in {steps.wall_time_s:.0f} s;"
+        f" open {out / 'index.html'}"
     )
-    return {"inverse": inverse, "tune": tune}
+    documents = {"inverse": inverse_run.document, "tune": tune}
+    return DemoResult(out, files, documents, steps.wall_time_s)

@@ -1,10 +1,16 @@
-"""The demo's ``index.html``: the metrics of ``inverse.json`` and ``simulate.json`` against
-the targets of the project's issues and the figures of a careful prototype of the same
-method (given in the issues), with the plots and a link to the replay.
+"""The sections of the demo's ``index.html``: the metrics of ``inverse.json`` and
+``simulate.json`` against the project's targets and the figures of a careful prototype of
+the same method, with the plots and a link to the replay.
 
 The paper's own error figures are not available to this project; every comparison here is
 with Winter's (1990) data, as in the paper's figures 2, 5 and 6 (figure 6 there uses
 Chapman 2008, which is not available: Winter's moments stand in for it).
+
+Example:
+    >>> inverse = {"metrics_measured_grf": {"hip_moment_r": 0.99}, "metrics": {}, "params": {}}
+    >>> page = build_demo_report(inverse, {"metrics": {"upright": True}})
+    >>> "<td><code>hip_moment_r</code></td>" in page
+    True
 """
 
 from __future__ import annotations

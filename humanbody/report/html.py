@@ -1,8 +1,17 @@
-"""A self-contained HTML report: tables of metrics against targets, and figures.
+"""The page of a report: a self-contained HTML document of sections, each with its prose,
+a table of metrics against targets, links and figures.
 
 Pure string building (no template engine): the same inputs give the same bytes, and every
 number shown is formatted from the dictionaries the caller also writes as JSON, so the
-report and the JSON cannot disagree.
+report and the JSON cannot disagree. [`humanbody.report.demo`][humanbody.report.demo] and
+[`humanbody.report.trial_demo`][humanbody.report.trial_demo] build the demos' sections.
+
+Example:
+    >>> row = MetricRow("hip moment r", "hip_moment_r", 0.99612, "≥ 0.99", True)
+    >>> section = ReportSection("Hip", rows=[row])
+    >>> page = build_report_html("Report", "Numbers from run.json.", [section])
+    >>> page.startswith("<!DOCTYPE html>"), '<td class="num">0.9961</td>' in page
+    (True, True)
 """
 
 from __future__ import annotations
@@ -47,7 +56,12 @@ class ReportSection:
 
 
 def format_value(value: object) -> str:
-    """The text a number is shown with: 4 significant digits, booleans as yes/no."""
+    """The text a number is shown with: 4 significant digits, booleans as yes/no.
+
+    Example:
+        >>> format_value(0.123456), format_value(True), format_value(70)
+        ('0.1235', 'yes', '70')
+    """
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, int):

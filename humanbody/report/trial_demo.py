@@ -1,5 +1,6 @@
-"""The ``index.html`` of a trial's report: the metrics of ``inverse.json`` and
-``tune.json`` against the targets of the trial issue, the figures and the replay."""
+"""The sections of a trial report's ``index.html`` (``humanbody demo --opensim-setup``): the
+metrics of ``inverse.json`` and ``tune.json`` against the targets for a recorded trial, the
+figures and the replay."""
 
 from __future__ import annotations
 

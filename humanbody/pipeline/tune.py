@@ -1,0 +1,297 @@
+"""The tuning stage: the soft contact fitted to a walk's ground reactions, as ``humanbody
+tune`` runs it.
+
+[`run_tune`][humanbody.pipeline.tune.run_tune] takes a
+[`TuneOptions`][humanbody.pipeline.tune.TuneOptions] (one field per option of the command)
+and returns a [`TuneRun`][humanbody.pipeline.tune.TuneRun]: the fit, and ``document``, the
+JSON object that ``humanbody tune --json`` prints. Winter's stride by default
+([`fit_contact`][humanbody.dynamics.tuning.fit_contact]), or an OpenSim trial
+([`tune_trial_contact`][humanbody.pipeline.trial.tune_trial_contact], with the cross-trial
+test of Winter's contact on it). [`StageOptions`][humanbody.pipeline.tune.StageOptions] holds
+what the inverse stage ([`humanbody.pipeline.inverse`][humanbody.pipeline.inverse]) shares.
+
+Example:
+    >>> options = TuneOptions(vertical_exponent=0.6, n_starts=1)
+    >>> options.fit_options()["vertical_exponent"], options.fit_options()["n_starts"]
+    (0.6, 1)
+    >>> TuneOptions(bsip="model")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    humanbody.exceptions.InputError: --bsip model needs --opensim-setup (the .osim model's ...
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+from .._validate import float_in_range, one_of
+from ..exceptions import InputError
+from .documents import contact_params_document, fit_diagnostics, round_document, trial_summary
+
+__all__ = [
+    "BSIP_CHOICES",
+    "LEFT_FOOT_CHOICES",
+    "StageOptions",
+    "TuneOptions",
+    "TuneRun",
+    "run_tune",
+    "write_tune_plots",
+]
+
+BSIP_CHOICES = ("dumas2007", "winter1990", "model")
+"""The body's leg segment parameters: Dumas 2007 or Winter 1990 scaled to the subject, or
+the .osim model's own (a trial only)."""
+LEFT_FOOT_CHOICES = ("shifted_right", "model")
+"""Winter's left foot: the right foot's motion half a stride later, or the model's own."""
+
+
+def _int_at_least(field: str, value: object, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise InputError(f"{field} must be an integer >= {low}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class StageOptions:
+    """What the inverse and tuning stages share: the walk, the body and the tuning.
+
+    Attributes:
+        opensim_setup: An OpenSim InverseDynamicsTool setup (its trial), or ``None`` for
+            Winter's stride.
+        bsip: The leg segment parameters ([`BSIP_CHOICES`][humanbody.pipeline.tune.BSIP_CHOICES];
+            ``"model"`` with a setup only).
+        moment_weight: Weight in [0, 1] of the joint moments against the ground reactions in
+            the tuning; ``None``: the fit's default (the ground reactions alone).
+        friction: Slipping anchors (``False``: the paper's pure anchored spring).
+        vertical_exponent: Exponent in (0, 3] of a power-law vertical spring; ``None``: the
+            paper's linear law (1).
+        left_foot: Winter's left foot
+            ([`LEFT_FOOT_CHOICES`][humanbody.pipeline.tune.LEFT_FOOT_CHOICES]).
+        timing: Also report wall times (not reproducible).
+
+    Raises:
+        InputError: A value out of range, or ``bsip="model"`` without a setup.
+    """
+
+    opensim_setup: str | os.PathLike[str] | None = None
+    bsip: str = "dumas2007"
+    moment_weight: float | None = None
+    friction: bool = True
+    vertical_exponent: float | None = None
+    left_foot: str = "shifted_right"
+    timing: bool = False
+
+    def __post_init__(self) -> None:
+        one_of("bsip", self.bsip, BSIP_CHOICES)
+        one_of("left_foot", self.left_foot, LEFT_FOOT_CHOICES)
+        if self.moment_weight is not None:
+            float_in_range("moment_weight", self.moment_weight, 0.0, 1.0)
+        if self.vertical_exponent is not None:
+            exponent = float_in_range("vertical_exponent", self.vertical_exponent, 0.0, 3.0)
+            if exponent == 0.0:
+                raise InputError("vertical_exponent must be in (0, 3], got 0")
+        if self.bsip == "model" and self.opensim_setup is None:
+            raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
+
+    def fit_options(self) -> dict:
+        """The keyword arguments of [`fit_contact`][humanbody.dynamics.tuning.fit_contact]."""
+        from ..dynamics.tuning import DEFAULT_MOMENT_WEIGHT
+
+        return {
+            "moment_weight": DEFAULT_MOMENT_WEIGHT
+            if self.moment_weight is None
+            else self.moment_weight,
+            "friction": self.friction,
+            "left_foot": self.left_foot,
+            "vertical_exponent": 1.0 if self.vertical_exponent is None else self.vertical_exponent,
+        }
+
+
+@dataclass(frozen=True)
+class TuneOptions(StageOptions):
+    """The options of ``humanbody tune`` ([`StageOptions`][humanbody.pipeline.tune.StageOptions]
+    and these).
+
+    Attributes:
+        fit_x_offsets: Fit the sole points' x offsets too (``False``: the depths only).
+        n_starts: Starts of the geometry search (each about 0.2 s).
+        seed: Seed of the random starts.
+        tradeoff: Winter's stride only: also fit each of these moment weights (at least two)
+            and report the trade-off.
+    """
+
+    fit_x_offsets: bool = True
+    n_starts: int = 3
+    seed: int = 0
+    tradeoff: Sequence[float] | None = None
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _int_at_least("n_starts", self.n_starts, 1)
+        _int_at_least("seed", self.seed, 0)
+        if self.tradeoff is not None:
+            weights = tuple(float_in_range("tradeoff weight", w, 0.0, 1.0) for w in self.tradeoff)
+            if len(weights) < 2:
+                raise InputError("tradeoff needs at least two moment weights")
+            object.__setattr__(self, "tradeoff", weights)
+
+    def fit_options(self) -> dict:
+        """The keyword arguments of [`fit_contact`][humanbody.dynamics.tuning.fit_contact]."""
+        return {
+            **super().fit_options(),
+            "fit_x_offsets": self.fit_x_offsets,
+            "n_starts": self.n_starts,
+            "seed": self.seed,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class TuneRun:
+    """What the tuning stage computes.
+
+    Attributes:
+        document: The JSON object of ``humanbody tune --json``, rounded as it prints it.
+        fit: The [`ContactFit`][humanbody.dynamics.tuning.ContactFit] (constants, sole
+            offsets, the inverse dynamics with them).
+        tradeoff_fits: One fit per weight of ``options.tradeoff`` (Winter's stride).
+        trial: The trial, or ``None`` for Winter's stride.
+        reference: Winter's reference reactions and moments (``None`` for a trial).
+        gait: Winter's gait data (``None`` for a trial).
+    """
+
+    document: dict
+    fit: object
+    tradeoff_fits: tuple = ()
+    trial: object = None
+    reference: object = None
+    gait: object = None
+
+
+class WinterWalk(NamedTuple):
+    """Winter's stride on a model: gait data, body, trajectory and reference."""
+
+    gait: object
+    body: object
+    trajectory: object
+    reference: object
+
+
+def load_winter_walk(bsip: str = "dumas2007") -> WinterWalk:
+    """Winter's gait, his subject's model (with ``bsip``'s leg parameters), his stride and
+    its reference reactions and moments."""
+    from ..compare import winter_reference
+    from ..model.load import load_model
+    from ..model.subjects import winter_subject
+    from ..trial.gait import load_winter
+    from ..trial.trajectory import winter_stride_trajectory
+
+    gait = load_winter()
+    body = load_model(winter_subject(bsip=bsip))
+    trajectory = winter_stride_trajectory(body, gait)
+    return WinterWalk(gait, body, trajectory, winter_reference(gait, trajectory))
+
+
+def load_stage_trial(options: StageOptions):
+    """The trial of ``options.opensim_setup`` with ``options.bsip``'s inertials."""
+    from ..io.opensim_trial import load_opensim_trial
+
+    return load_opensim_trial(options.opensim_setup, bsip=options.bsip)
+
+
+def run_tune(options: TuneOptions | None = None, *, trial=None, body=None) -> TuneRun:
+    """Tune the contact as ``humanbody tune`` does (module docstring), without printing.
+
+    Args:
+        options: The command's options (default: its defaults, Winter's stride).
+        trial: A [`Trial`][humanbody.trial.types.Trial] already loaded, tuned instead of
+            ``options.opensim_setup``'s.
+        body: The trial's model, when already built (else built from its subject).
+
+    Returns:
+        The fit and its document ([`TuneRun`][humanbody.pipeline.tune.TuneRun]).
+
+    Raises:
+        InputError: ``tradeoff`` with a trial, or a bad trial.
+        FitError: The fit fails.
+    """
+    from ..dynamics.tuning import fit_contact, fit_tradeoff
+
+    options = TuneOptions() if options is None else options
+    if trial is not None or options.opensim_setup is not None:
+        if options.tradeoff is not None:
+            raise InputError("--tradeoff is for Winter's stride; not with --opensim-setup")
+        trial = load_stage_trial(options) if trial is None else trial
+        return _run_trial_tune(options, trial, body)
+    walk = load_winter_walk(options.bsip)
+    fit_options = options.fit_options()
+    fit = fit_contact(walk.body, walk.trajectory, walk.reference, **fit_options)
+    document = {
+        "params": contact_params_document(fit.params, fit.sole_offsets_m),
+        "metrics": dict(fit.metrics),
+        "diagnostics": fit_diagnostics(fit, options.timing),
+    }
+    fits = ()
+    if options.tradeoff is not None:
+        fit_options.pop("moment_weight")
+        walk_args = (walk.body, walk.trajectory, walk.reference)
+        fits = tuple(fit_tradeoff(*walk_args, options.tradeoff, **fit_options))
+        document["tradeoff"] = [
+            {"moment_weight": f.moment_weight, "metrics": dict(f.metrics)} for f in fits
+        ]
+    return TuneRun(round_document(document), fit, fits, None, walk.reference, walk.gait)
+
+
+def _run_trial_tune(options: TuneOptions, trial, body) -> TuneRun:
+    from ..model.load import load_model
+    from .trial import predict_with_winter_contact, tune_trial_contact
+
+    body = load_model(trial.subject) if body is None else body
+    tuning = tune_trial_contact(trial, body=body, **options.fit_options())
+    fit = tuning.fit
+    document = {
+        "trial": trial_summary(trial),
+        "params": contact_params_document(fit.params, fit.sole_offsets_m),
+        "metrics": dict(tuning.metrics),
+        "diagnostics": fit_diagnostics(fit, options.timing),
+        "cross_trial_winter_contact": predict_with_winter_contact(trial, body=body),
+    }
+    return TuneRun(round_document(document), fit, (), trial)
+
+
+def write_tune_plots(run: TuneRun, folder: str | os.PathLike[str]) -> tuple[Path, ...]:
+    """The figures of ``humanbody tune --plots`` into ``folder`` (which exists): for
+    Winter's stride ``tune_grf.png`` (and ``tune_tradeoff.png`` with a trade-off); a
+    trial's tuning draws none here.
+
+    Returns:
+        The files written.
+    """
+    from ..compare import plot_ground_reactions, plot_tradeoff
+
+    if run.trial is not None:
+        return ()
+    folder = Path(folder)
+    fit = run.fit
+    written = [
+        plot_ground_reactions(
+            fit.result,
+            run.reference,
+            folder / "tune_grf.png",
+            measured_phases=run.gait.measured_phases,
+            title=f"Ground reactions, tuned contact (moment weight {fit.moment_weight:g})",
+        )
+    ]
+    if run.tradeoff_fits:
+        written.append(
+            plot_tradeoff(
+                [f.moment_weight for f in run.tradeoff_fits],
+                [f.metrics for f in run.tradeoff_fits],
+                folder / "tune_tradeoff.png",
+                chosen=fit.moment_weight,
+            )
+        )
+    return tuple(Path(p) for p in written)
