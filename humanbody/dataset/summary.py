@@ -248,7 +248,12 @@ deviation (none for a single trial).</p>
 """
 
 
-def write_summary(specs, out: Path, steps, lost) -> tuple[tuple[str, ...], list[dict]]:
+def write_summary(
+    specs: Sequence[TrialSpec], out: Path, steps: Sequence[str], lost: Mapping[str, str]
+) -> tuple[tuple[str, ...], list[dict]]:
+    """Write ``summary.csv``, the population figures and ``summary.html`` (module docstring)
+    from the trials' folders under ``out``; ``lost`` holds the trials whose task was lost
+    (trial → error). Returns the columns and the rows."""
     from ..io.staging import staged_file, write_text_atomic
 
     columns, rows = _summary_rows(specs, out, steps, lost)

@@ -18,8 +18,16 @@ import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..exceptions import InputError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from ..contact.law import ContactParams
+    from ..dynamics.tuning import ContactFit
+    from ..trial.types import Trial
 
 __all__ = [
     "SIGNIFICANT_DIGITS",
@@ -68,7 +76,7 @@ def round_document(value: object) -> object:
     return float(f"{number:.{SIGNIFICANT_DIGITS}g}")
 
 
-def trial_summary(trial) -> dict:
+def trial_summary(trial: Trial) -> dict:
     """The ``"trial"`` object of a trial's documents: name, source, mass, samples, time
     span [s], the feet's events [s], the reference moments' name and the numeric notes.
 
@@ -93,7 +101,7 @@ def trial_summary(trial) -> dict:
     }
 
 
-def contact_params_document(contact, sole_offsets_m) -> dict:
+def contact_params_document(contact: ContactParams, sole_offsets_m: np.ndarray) -> dict:
     """The ``"params"`` object: the contact constants and the sole offsets, units in the
     names.
 
@@ -120,7 +128,7 @@ def contact_params_document(contact, sole_offsets_m) -> dict:
     return out
 
 
-def read_contact_params(path: str | os.PathLike[str]):
+def read_contact_params(path: str | os.PathLike[str]) -> tuple[ContactParams, np.ndarray]:
     """The contact and sole offsets of a ``tune --json`` file (its ``"params"`` object).
 
     Files written before the power law have the paper's linear law (exponent 1). The
@@ -187,7 +195,7 @@ def read_contact_params(path: str | os.PathLike[str]):
     return contact, offsets
 
 
-def fit_diagnostics(fit, timing: bool = False) -> dict:
+def fit_diagnostics(fit: ContactFit, timing: bool = False) -> dict:
     """The ``"diagnostics"`` object of a contact fit: cost, moment weight, evaluations,
     iterations, starts, and with ``timing`` the wall time [s] (not reproducible).
 

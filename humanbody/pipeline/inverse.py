@@ -30,6 +30,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..exceptions import InputError
 from .documents import (
@@ -40,6 +41,14 @@ from .documents import (
     trial_summary,
 )
 from .tune import StageOptions, load_stage_trial, load_winter_walk
+
+if TYPE_CHECKING:
+    from ..compare import GaitReference
+    from ..dynamics.inverse import InverseDynamicsResult
+    from ..dynamics.tuning import ContactFit
+    from ..model.load import BodyModel
+    from ..trial.gait import WinterGait
+    from ..trial.types import Trial
 
 __all__ = ["InverseOptions", "InverseRun", "run_inverse", "write_inverse_plots"]
 
@@ -103,13 +112,13 @@ class InverseRun:
     """
 
     document: dict
-    result: object
-    body: object
-    measured: object = None
-    fit: object = None
-    trial: object = None
-    reference: object = None
-    gait: object = None
+    result: InverseDynamicsResult
+    body: BodyModel
+    measured: InverseDynamicsResult | None = None
+    fit: ContactFit | None = None
+    trial: Trial | None = None
+    reference: GaitReference | None = None
+    gait: WinterGait | None = None
 
 
 def _moment_metrics(metrics: Mapping[str, float]) -> dict:
@@ -119,7 +128,9 @@ def _moment_metrics(metrics: Mapping[str, float]) -> dict:
     return {k: metrics[k] for k in keys}
 
 
-def run_inverse(options: InverseOptions | None = None, *, trial=None) -> InverseRun:
+def run_inverse(
+    options: InverseOptions | None = None, *, trial: Trial | None = None
+) -> InverseRun:
     """Run the inverse dynamics as ``humanbody inverse`` does (module docstring), without
     printing or writing files.
 
@@ -191,7 +202,7 @@ def _run_winter_inverse(options: InverseOptions) -> InverseRun:
     )
 
 
-def _run_trial_inverse(options: InverseOptions, trial) -> InverseRun:
+def _run_trial_inverse(options: InverseOptions, trial: Trial) -> InverseRun:
     from .trial import run_trial_inverse, with_opensim_reference
 
     if options.run_opensim:

@@ -26,11 +26,19 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 from .._validate import float_in_range, one_of
 from ..exceptions import InputError
 from .documents import contact_params_document, fit_diagnostics, round_document, trial_summary
+
+if TYPE_CHECKING:
+    from ..compare import GaitReference
+    from ..dynamics.tuning import ContactFit
+    from ..model.load import BodyModel
+    from ..trial.gait import WinterGait
+    from ..trial.trajectory import Trajectory
+    from ..trial.types import Trial
 
 __all__ = [
     "BSIP_CHOICES",
@@ -38,6 +46,9 @@ __all__ = [
     "StageOptions",
     "TuneOptions",
     "TuneRun",
+    "WinterWalk",
+    "load_stage_trial",
+    "load_winter_walk",
     "run_tune",
     "write_tune_plots",
 ]
@@ -164,20 +175,20 @@ class TuneRun:
     """
 
     document: dict
-    fit: object
-    tradeoff_fits: tuple = ()
-    trial: object = None
-    reference: object = None
-    gait: object = None
+    fit: ContactFit
+    tradeoff_fits: tuple[ContactFit, ...] = ()
+    trial: Trial | None = None
+    reference: GaitReference | None = None
+    gait: WinterGait | None = None
 
 
 class WinterWalk(NamedTuple):
     """Winter's stride on a model: gait data, body, trajectory and reference."""
 
-    gait: object
-    body: object
-    trajectory: object
-    reference: object
+    gait: WinterGait
+    body: BodyModel
+    trajectory: Trajectory
+    reference: GaitReference
 
 
 def load_winter_walk(bsip: str = "dumas2007") -> WinterWalk:
@@ -195,14 +206,19 @@ def load_winter_walk(bsip: str = "dumas2007") -> WinterWalk:
     return WinterWalk(gait, body, trajectory, winter_reference(gait, trajectory))
 
 
-def load_stage_trial(options: StageOptions):
+def load_stage_trial(options: StageOptions) -> Trial:
     """The trial of ``options.opensim_setup`` with ``options.bsip``'s inertials."""
     from ..io.opensim_trial import load_opensim_trial
 
     return load_opensim_trial(options.opensim_setup, bsip=options.bsip)
 
 
-def run_tune(options: TuneOptions | None = None, *, trial=None, body=None) -> TuneRun:
+def run_tune(
+    options: TuneOptions | None = None,
+    *,
+    trial: Trial | None = None,
+    body: BodyModel | None = None,
+) -> TuneRun:
     """Tune the contact as ``humanbody tune`` does (module docstring), without printing.
 
     Args:
@@ -245,7 +261,7 @@ def run_tune(options: TuneOptions | None = None, *, trial=None, body=None) -> Tu
     return TuneRun(round_document(document), fit, fits, None, walk.reference, walk.gait)
 
 
-def _run_trial_tune(options: TuneOptions, trial, body) -> TuneRun:
+def _run_trial_tune(options: TuneOptions, trial: Trial, body: BodyModel | None) -> TuneRun:
     from ..model.load import load_model
     from .trial import predict_with_winter_contact, tune_trial_contact
 

@@ -3,8 +3,8 @@ a table of metrics against targets, links and figures.
 
 Pure string building (no template engine): the same inputs give the same bytes, and every
 number shown is formatted from the dictionaries the caller also writes as JSON, so the
-report and the JSON cannot disagree. [`humanbody.report.demo`][humanbody.report.demo] and
-[`humanbody.report.trial_demo`][humanbody.report.trial_demo] build the demos' sections.
+report and the JSON cannot disagree. ``humanbody.report.demo`` and
+``humanbody.report.trial_demo`` build the demos' sections.
 
 Example:
     >>> row = MetricRow("hip moment r", "hip_moment_r", 0.99612, "≥ 0.99", True)
