@@ -39,7 +39,8 @@ def _row(
     return MetricRow(label, key, value if value is not None else "n/a", target, met, reference)
 
 
-def _inverse_section(inverse: dict) -> list[ReportSection]:
+def _measured_grf_section(inverse: dict) -> ReportSection:
+    """Winter's measured reaction: the model and the motion checked without the contact."""
     measured = inverse["metrics_measured_grf"]
     winter_bsip = inverse.get("metrics_measured_grf_winter1990_bsip", {})
     rows = []
@@ -75,7 +76,7 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
                 lambda v: _at_most(v, 0.03),
             )
         )
-    check = ReportSection(
+    return ReportSection(
         "Inverse dynamics with Winter's measured ground reaction",
         "Winter's ground reaction applied at his centre of pressure, RNEA over his stride: "
         "the model, the trajectory and the signs checked independently of the contact model. "
@@ -85,6 +86,10 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
         "metrics_measured_grf_winter1990_bsip) all three joints agree.",
         rows,
     )
+
+
+def _contact_section(inverse: dict) -> ReportSection:
+    """The tuned contact: its ground reactions and moments against Winter's."""
     tuned = inverse["metrics"]
     rows = [
         _row(
@@ -133,7 +138,7 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
         for k in ("K_x_N_per_m", "K_y_N_per_m", "D_x_Ns_per_m", "D_y_Ns_per_m")
         if isinstance(params.get(k), int | float)
     )
-    contact = ReportSection(
+    return ReportSection(
         "Tuned soft contact (the paper's figure 2)",
         f"Spring-dampers at 4 points per sole, tuned against Winter's ground reactions "
         f"(variable projection: K and D by non-negative least squares inside a search over "
@@ -146,7 +151,6 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
         ),
         links=(("inverse.json", "inverse.json"), ("inverse.csv", "inverse.csv (per frame)")),
     )
-    return [check, contact]
 
 
 _SIMULATION_TARGETS = (
@@ -231,7 +235,11 @@ def _simulation_section(simulate: dict) -> ReportSection:
 
 def build_demo_report(inverse: dict, simulate: dict) -> str:
     """The report HTML from the two JSON documents the demo writes."""
-    sections = [*_inverse_section(inverse), _simulation_section(simulate)]
+    sections = [
+        _measured_grf_section(inverse),
+        _contact_section(inverse),
+        _simulation_section(simulate),
+    ]
     return build_report_html(
         "humanbody demo: Winter's walk on Pinocchio",
         "Winter's (1990) subject (female, 56.7 kg) built from the Dumas (2007) tables, "
