@@ -9,8 +9,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from contact_reference import reference_step
+from humanbody_bench.scenario import build_scenario
 
-from humanbody.cli.bench import _scenario
 from humanbody.contact import kernels
 from humanbody.contact.forces import ContactState
 from humanbody.contact.params import ContactParams
@@ -108,7 +108,7 @@ def test_planar_kernel_follows_the_reference_law(clamp, friction):
 def test_simulation_reads_and_writes_pinocchio_memory_in_place(monkeypatch):
     """The kernel works on views of data.oMi, data.v and fext (no copies) on this
     Pinocchio, and the copying fallback gives the same trajectory to the last bit."""
-    s = _scenario()
+    s = build_scenario()
     model = s.body.model
     data = model.createData()
     fext = pin.StdVec_Force()

@@ -1,10 +1,16 @@
-"""The demo's ``index.html``: the metrics of ``inverse.json`` and ``simulate.json`` against
-the targets of the project's issues and the figures of a careful prototype of the same
-method (given in the issues), with the plots and a link to the replay.
+"""The sections of the demo's ``index.html``: the metrics of ``inverse.json`` and
+``simulate.json`` against the project's targets and the figures of a careful prototype of
+the same method, with the plots and a link to the replay.
 
 The paper's own error figures are not available to this project; every comparison here is
 with Winter's (1990) data, as in the paper's figures 2, 5 and 6 (figure 6 there uses
 Chapman 2008, which is not available: Winter's moments stand in for it).
+
+Example:
+    >>> inverse = {"metrics_measured_grf": {"hip_moment_r": 0.99}, "metrics": {}, "params": {}}
+    >>> page = build_demo_report(inverse, {"metrics": {"upright": True}})
+    >>> "<td><code>hip_moment_r</code></td>" in page
+    True
 """
 
 from __future__ import annotations
@@ -34,7 +40,8 @@ def _row(
     return MetricRow(label, key, value if value is not None else "n/a", target, met, reference)
 
 
-def _inverse_section(inverse: dict) -> list[ReportSection]:
+def _measured_grf_section(inverse: dict) -> ReportSection:
+    """Winter's measured reaction: the model and the motion checked without the contact."""
     measured = inverse["metrics_measured_grf"]
     winter_bsip = inverse.get("metrics_measured_grf_winter1990_bsip", {})
     rows = []
@@ -70,7 +77,7 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
                 lambda v: _at_most(v, 0.03),
             )
         )
-    check = ReportSection(
+    return ReportSection(
         "Inverse dynamics with Winter's measured ground reaction",
         "Winter's ground reaction applied at his centre of pressure, RNEA over his stride: "
         "the model, the trajectory and the signs checked independently of the contact model. "
@@ -80,6 +87,10 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
         "metrics_measured_grf_winter1990_bsip) all three joints agree.",
         rows,
     )
+
+
+def _contact_section(inverse: dict) -> ReportSection:
+    """The tuned contact: its ground reactions and moments against Winter's."""
     tuned = inverse["metrics"]
     rows = [
         _row(
@@ -128,7 +139,7 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
         for k in SPRING_DAMPER_KEYS
         if isinstance(params.get(k), int | float)
     )
-    contact = ReportSection(
+    return ReportSection(
         "Tuned soft contact (the paper's figure 2)",
         f"Spring-dampers at 4 points per sole, tuned against Winter's ground reactions "
         f"(variable projection: K and D by non-negative least squares inside a search over "
@@ -141,7 +152,6 @@ def _inverse_section(inverse: dict) -> list[ReportSection]:
         ),
         links=(("inverse.json", "inverse.json"), ("inverse.csv", "inverse.csv (per frame)")),
     )
-    return [check, contact]
 
 
 _SIMULATION_TARGETS = (
@@ -226,7 +236,11 @@ def _simulation_section(simulate: dict) -> ReportSection:
 
 def build_demo_report(inverse: dict, simulate: dict) -> str:
     """The report HTML from the two JSON documents the demo writes."""
-    sections = [*_inverse_section(inverse), _simulation_section(simulate)]
+    sections = [
+        _measured_grf_section(inverse),
+        _contact_section(inverse),
+        _simulation_section(simulate),
+    ]
     return build_report_html(
         "humanbody demo: Winter's walk on Pinocchio",
         "Winter's (1990) subject (female, 56.7 kg) built from the Dumas (2007) tables, "
