@@ -233,7 +233,7 @@ def plot_trial_moments(
 
     Args:
         result: Inverse dynamics of the trial.
-        trial: The [`Trial`][humanbody.trial.types.Trial] (events, reference moments, mass).
+        trial: The [`Trial`][humanbody.trial.record.Trial] (events, reference moments, mass).
         path: The PNG file to write.
         reference: Joint name → moments [N·m] to draw instead of the trial's own.
         reference_label: Their label; default the trial's ``reference_name``.

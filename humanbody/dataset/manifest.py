@@ -263,7 +263,8 @@ def read_manifest(path: str | os.PathLike[str]) -> tuple[TrialSpec, ...]:
 
 
 def load_trial(spec: TrialSpec):
-    """The [`Trial`][humanbody.trial.types.Trial] of a manifest row, its subject fields applied."""
+    """The [`Trial`][humanbody.trial.record.Trial] of a manifest row, its subject fields
+    applied."""
     fields = dict(spec.subject)
     mass = fields.pop("body_mass_kg", None)
     if spec.setup == WINTER:

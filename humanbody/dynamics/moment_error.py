@@ -58,7 +58,7 @@ the measured): every combination, the two ends included."""
 
 _LOADED_N = 1.0
 """A vertical force above which a foot's centre of pressure is defined [N]: the threshold
-[`FootReaction`][humanbody.trial.types.FootReaction] uses for a finite centre of pressure."""
+[`FootReaction`][humanbody.trial.record.FootReaction] uses for a finite centre of pressure."""
 
 
 @dataclass(frozen=True, eq=False)

@@ -2,7 +2,7 @@
 
 Variable projection: once the 4 sole points are placed in the foot SCS, the contact intervals
 and the touchdown anchors are fixed and the pure anchored law is linear in (K_x, D_x) and (K_y,
-D_y) (as in [`contact_force_basis`][humanbody.contact.law.contact_force_basis]; for a power-law
+D_y) (as in [`contact_force_basis`][humanbody.contact.basis.contact_force_basis]; for a power-law
 vertical spring of fixed exponent n, K_y's regressor is δ₀·(δ/δ₀)ⁿ); so are the joint torques
 and the root residual, by the linearity of RNEA in the external forces (τ = τ₀ − Σ Jᵀf).
 [`ContactFitProblem`][humanbody.dynamics.tuning_problem.ContactFitProblem] builds those rows

@@ -122,7 +122,7 @@ _OPENSIM_HINT = (
 
 def _import_opensim(feature: str) -> Any:
     """Import ``opensim`` or raise
-    [`MissingDependencyError`][humanbody.io.opensim_model.MissingDependencyError] naming
+    [`MissingDependencyError`][humanbody.exceptions.MissingDependencyError] naming
     ``feature``."""
     try:
         import opensim

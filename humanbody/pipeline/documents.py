@@ -73,7 +73,7 @@ def trial_summary(trial: Trial) -> dict:
     span [s], the feet's events [s], the reference moments' name and the numeric notes.
 
     Args:
-        trial: A [`Trial`][humanbody.trial.types.Trial].
+        trial: A [`Trial`][humanbody.trial.record.Trial].
     """
     return {
         "name": trial.name,
@@ -98,7 +98,7 @@ def contact_params_document(contact: ContactParams, sole_offsets_m: np.ndarray) 
     names.
 
     Args:
-        contact: The [`ContactParams`][humanbody.contact.law.ContactParams].
+        contact: The [`ContactParams`][humanbody.contact.params.ContactParams].
         sole_offsets_m: The (4, 2) sole offsets [m].
 
     Example:

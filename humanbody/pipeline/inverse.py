@@ -136,7 +136,7 @@ def run_inverse(
 
     Args:
         options: The command's options (default: its defaults, Winter's stride).
-        trial: A [`Trial`][humanbody.trial.types.Trial] already loaded, run instead of
+        trial: A [`Trial`][humanbody.trial.record.Trial] already loaded, run instead of
             ``options.opensim_setup``'s.
 
     Returns:

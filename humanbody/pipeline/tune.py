@@ -223,7 +223,7 @@ def run_tune(
 
     Args:
         options: The command's options (default: its defaults, Winter's stride).
-        trial: A [`Trial`][humanbody.trial.types.Trial] already loaded, tuned instead of
+        trial: A [`Trial`][humanbody.trial.record.Trial] already loaded, tuned instead of
             ``options.opensim_setup``'s.
         body: The trial's model, when already built (else built from its subject).
 

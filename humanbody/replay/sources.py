@@ -42,7 +42,7 @@ _FEET = ("right", "left")
 
 
 def replay_from_simulation(body_model: BodyModel, simulation: object) -> ReplayTrajectory:
-    """A replay of a [`SimulationResult`][humanbody.dynamics.forward.SimulationResult], with
+    """A replay of a [`SimulationResult`][humanbody.dynamics.results.SimulationResult], with
     each foot's ground reaction drawn at its centre of pressure.
 
     Args:
@@ -161,7 +161,7 @@ def replay_from_trial(body_model: BodyModel, trial: Trial) -> ReplayTrajectory:
             ([`load_opensim_trial`][humanbody.io.opensim_trial.load_opensim_trial]), Winter's
             stride ([`load_winter_trial`][humanbody.io.winter.load_winter_trial]: it fits
             Winter's body only, whose pelvis follows his hip marker) or any other
-            [`Trial`][humanbody.trial.types.Trial].
+            [`Trial`][humanbody.trial.record.Trial].
 
     Returns:
         The trial's samples, with each foot's reaction where it is loaded.
@@ -205,7 +205,7 @@ def replay_from_scaled_winter_stride(body_model: BodyModel) -> ReplayTrajectory:
     trial's), for a replay that walks:
 
     * **joint angles and pelvis pitch**: Winter's, as
-      [`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory] computes
+      [`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory] computes
       them on this body;
     * **pelvis forward**: Winter's hip path scaled by the ratio ``k`` of this body's standing
       hip height to his, so that with the same angles a stance foot moves over the ground no

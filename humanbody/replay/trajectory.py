@@ -3,7 +3,7 @@
 [`ReplayTrajectory`][humanbody.replay.trajectory.ReplayTrajectory] is what every drawing
 function of the replay takes; any object with ``time_s`` and ``q`` (a
 [`Trajectory`][humanbody.trial.trajectory.Trajectory], a
-[`SimulationResult`][humanbody.dynamics.forward.SimulationResult]) is read into one. The
+[`SimulationResult`][humanbody.dynamics.results.SimulationResult]) is read into one. The
 functions of [`sources`][humanbody.replay.sources] build one with ground reactions.
 """
 

@@ -135,7 +135,7 @@ class TrunkPD:
     """A PD on the trunk (pelvis) pitch through a hip, tracking the reference trunk angle.
 
     τ_hip += −(−K_p·(φ − φ*(t)) − K_d·(φ̇ − φ̇*(t))): the hip torque acts on the thigh, its
-    reaction on the pelvis (a [`PDTorque`][humanbody.dynamics.forward.PDTorque] on
+    reaction on the pelvis (a [`PDTorque`][humanbody.dynamics.drives.PDTorque] on
     ``planar_root_pitch`` with ``sign=-1`` and a moving set point).
 
     Attributes:

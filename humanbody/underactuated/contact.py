@@ -151,7 +151,7 @@ def nominal_contact(
         sole_offsets_m: Sole offsets
             ([`build_contact_body`][humanbody.underactuated.contact.build_contact_body]).
         friction_coefficient: μ of the slipping anchor
-            ([`ContactParams`][humanbody.contact.law.ContactParams]), or ``None`` for the
+            ([`ContactParams`][humanbody.contact.params.ContactParams]), or ``None`` for the
             paper's pure anchored spring.
 
     Returns:

@@ -2,7 +2,7 @@
 
 One torque law, τ = spring(q, v) + step(t) + trunk PD(t, q, v)·gate(t), written in two forms
 for the two integrators of a rollout: per joint, as the
-[`JointDrive`][humanbody.dynamics.forward.JointDrive] mapping
+[`JointDrive`][humanbody.dynamics.drives.JointDrive] mapping
 [`simulate`][humanbody.dynamics.forward.simulate] takes
 ([`build_joint_drives`][humanbody.underactuated.drives.build_joint_drives]), and vectorised over
 a batch of parameter sets for [`simulate_batch`][humanbody.dynamics.batch.simulate_batch]

@@ -182,7 +182,7 @@ def evaluate_underactuated(
     Args:
         body: The planar model.
         trajectory: The reference motion: Winter's stride
-            ([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory])
+            ([`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory])
             or a trial's
             ([`trial_single_support`][humanbody.underactuated.window.trial_single_support]).
         params: The parameters (e.g. ``fit_underactuated(...).params``).
@@ -227,7 +227,7 @@ def fit_underactuated(
     Args:
         body: The planar model.
         trajectory: The reference motion: Winter's stride
-            ([`winter_stride_trajectory`][humanbody.trial.trajectory.winter_stride_trajectory])
+            ([`winter_stride_trajectory`][humanbody.io.winter.winter_stride_trajectory])
             or a trial's
             ([`trial_single_support`][humanbody.underactuated.window.trial_single_support]).
         config: The configuration; default the paper's (with the trunk PD).

@@ -1,7 +1,7 @@
 """What the underactuated model is compared with: the trial's state, its measured reactions and
 reference moments at the samples of its trajectory.
 
-Every function takes the [`Trial`][humanbody.trial.types.Trial] explicitly;
+Every function takes the [`Trial`][humanbody.trial.record.Trial] explicitly;
 [`resolve_trial`][humanbody.underactuated.reference.resolve_trial] turns ``None`` into Winter's
 stride ([`load_winter_trial`][humanbody.io.winter.load_winter_trial]), loaded only then.
 
