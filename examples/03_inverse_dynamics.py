@@ -10,11 +10,11 @@ the tuned constants, and the metrics of the tuned contact over the right stance.
 
 from humanbody.compare import compute_metrics, winter_reference
 from humanbody.dynamics.inverse import inverse_dynamics
-from humanbody.dynamics.tuning import fit_contact
 from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
 from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
+from humanbody.tuning.fit import fit_contact
 
 
 def main() -> None:

@@ -22,9 +22,7 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .dynamics.drives import ConstantTorque, PassiveJoint, PDTorque, StepTorque
     from .dynamics.forward import forward_dynamics, simulate
     from .dynamics.inverse import InverseDynamicsResult, inverse_dynamics
-    from .dynamics.moment_error import MomentErrorDecomposition, compute_moment_error_parts
     from .dynamics.results import SimulationResult
-    from .dynamics.tuning import ContactFit, ContactFitOptions, fit_contact
     from .exceptions import (
         DataError,
         FitError,
@@ -56,6 +54,8 @@ if TYPE_CHECKING:  # what static tools see; at run time the names load on first 
     from .trial.record import FootPose, FootReaction, Trial
     from .trial.trajectory import Trajectory
     from .trial.winter_gait import WinterGait
+    from .tuning.fit import ContactFit, ContactFitOptions, fit_contact
+    from .tuning.moment_error import MomentErrorDecomposition, compute_moment_error_parts
     from .underactuated.fit import (
         FitOptions,
         UnderactuatedConfig,
@@ -85,9 +85,9 @@ _EXPORTS = {
     "ModelError": "exceptions",
     "ReplayError": "exceptions",
     "SimulationError": "exceptions",
-    "ContactFit": "dynamics.tuning",
-    "ContactFitOptions": "dynamics.tuning",
-    "fit_contact": "dynamics.tuning",
+    "ContactFit": "tuning.fit",
+    "ContactFitOptions": "tuning.fit",
+    "fit_contact": "tuning.fit",
     "ConstantTorque": "dynamics.drives",
     "PDTorque": "dynamics.drives",
     "PassiveJoint": "dynamics.drives",
@@ -102,8 +102,8 @@ _EXPORTS = {
     "load_winter": "io.winter_tables",
     "InverseDynamicsResult": "dynamics.inverse",
     "inverse_dynamics": "dynamics.inverse",
-    "MomentErrorDecomposition": "dynamics.moment_error",
-    "compute_moment_error_parts": "dynamics.moment_error",
+    "MomentErrorDecomposition": "tuning.moment_error",
+    "compute_moment_error_parts": "tuning.moment_error",
     "load_opensim_trial": "io.opensim_trial",
     "load_winter_trial": "io.winter",
     "BodyModel": "model.load",

@@ -93,7 +93,7 @@ def _legend_below(figure, axis, n_columns: int = 3) -> None:
 def _save(figure, path: str | Path) -> Path:
     """Write a figure as PNG through a temporary file renamed into place (an interruption
     or a full disk leaves the old file or none, never a truncated one)."""
-    from .io.staging import staged_file
+    from .staging import staged_file
 
     target = Path(path)
     if target.parent and not target.parent.exists():

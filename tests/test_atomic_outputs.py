@@ -82,7 +82,7 @@ def _one_line_error(stderr: str, *words: str) -> str:
 def _full_disk_mock(monkeypatch, after_bytes: int = 100):
     """Every write of the package's own fails with ENOSPC after ``after_bytes`` bytes
     (what a full disk does), leaving the partial bytes behind for the code to clean."""
-    from humanbody.io import staging
+    from humanbody import staging
 
     def write_new(path, data):
         with open(path, "xb") as handle:
@@ -304,7 +304,7 @@ def test_urdf_where_meshes_is_a_file(tmp_path, capsys):
 
 
 def test_staged_folder_replaces_only_when_complete(tmp_path):
-    from humanbody.io.staging import staged_folder
+    from humanbody.staging import staged_folder
 
     out = tmp_path / "out"
     out.mkdir()
@@ -336,7 +336,7 @@ def _umask() -> int:
 
 
 def test_staged_folder_names_the_target_path_in_errors(tmp_path):
-    from humanbody.io.staging import staged_folder
+    from humanbody.staging import staged_folder
 
     out = tmp_path / "out"
     with pytest.raises(InputError) as caught:

@@ -124,7 +124,7 @@ def test_every_default_and_an_example_in_the_help():
 
 def test_help_repeats_the_fit_default():
     from humanbody.cli import args as cli_args
-    from humanbody.dynamics.tuning import DEFAULT_MOMENT_WEIGHT
+    from humanbody.tuning.fit import DEFAULT_MOMENT_WEIGHT
 
     assert cli_args.DEFAULT_MOMENT_WEIGHT == DEFAULT_MOMENT_WEIGHT
 

@@ -1,4 +1,4 @@
-"""Tuning of the soft contact (humanbody.dynamics.tuning, tuning_problem, tuning_search): the
+"""Tuning of the soft contact (humanbody.tuning.fit, tuning_problem, tuning_search): the
 linear structure it relies on, the exact inner solver, its options, a synthetic round trip, and
 what it reaches on Winter's stride."""
 
@@ -16,15 +16,15 @@ from humanbody.dynamics.inverse import inverse_dynamics as _inverse_dynamics
 from humanbody.dynamics.stride_kinematics import (
     compute_stride_kinematics as _compute_stride_kinematics,
 )
-from humanbody.dynamics.tuning import ContactFitOptions
-from humanbody.dynamics.tuning import fit_contact as _fit_contact
-from humanbody.dynamics.tuning import fit_tradeoff as _fit_tradeoff
-from humanbody.dynamics.tuning_problem import ContactFitProblem, nonnegative_costs
 from humanbody.exceptions import InputError
 from humanbody.io.winter import winter_stride_trajectory
 from humanbody.io.winter_tables import load_winter
 from humanbody.model.load import load_model
 from humanbody.model.subjects import winter_subject
+from humanbody.tuning.fit import ContactFitOptions
+from humanbody.tuning.fit import fit_contact as _fit_contact
+from humanbody.tuning.fit import fit_tradeoff as _fit_tradeoff
+from humanbody.tuning.problem import ContactFitProblem, nonnegative_costs
 
 # Winter measured the right leg only: on his stride the left foot's contact is the right
 # foot's half a stride later (the library's default, left_foot="model", is for trials

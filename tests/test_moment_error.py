@@ -1,4 +1,4 @@
-"""Tests of the moment-error decomposition (humanbody.dynamics.moment_error).
+"""Tests of the moment-error decomposition (humanbody.tuning.moment_error).
 
 References: identities (the parts sum to the total; the total is the difference of two
 inverse-dynamics runs) over seeded random contact models, and analytic cases where the
@@ -21,7 +21,7 @@ from humanbody import (
     winter_stride_trajectory,
     winter_subject,
 )
-from humanbody.dynamics.moment_error import MOMENT_ERROR_PARTS, compute_moment_error_parts
+from humanbody.tuning.moment_error import MOMENT_ERROR_PARTS, compute_moment_error_parts
 
 SIDES = ("right", "left")
 JOINTS = tuple(f"{s}_{j}" for s in SIDES for j in ("hip", "knee", "ankle"))

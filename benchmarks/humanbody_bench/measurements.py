@@ -101,11 +101,11 @@ def gait_measurements(settings: Settings, notes: list[str]) -> tuple[dict, dict]
     try:
         from humanbody.compare import winter_reference
         from humanbody.dynamics.inverse import inverse_dynamics
-        from humanbody.dynamics.tuning import fit_contact
         from humanbody.io.winter import winter_stride_trajectory
         from humanbody.io.winter_tables import load_winter
         from humanbody.model.load import load_model
         from humanbody.model.subjects import winter_subject
+        from humanbody.tuning.fit import fit_contact
     except ImportError as error:
         notes.append(f"inverse dynamics and contact tuning not available: {error}")
         return {}, {}

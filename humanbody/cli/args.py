@@ -30,7 +30,7 @@ __all__ = [
 ]
 
 DEFAULT_MOMENT_WEIGHT = 0.0
-"""`humanbody.dynamics.tuning.DEFAULT_MOMENT_WEIGHT`, repeated for the help so that building
+"""`humanbody.tuning.fit.DEFAULT_MOMENT_WEIGHT`, repeated for the help so that building
 the parser does not import the fit (tests/test_cli_first_use.py checks that the two agree)."""
 
 

@@ -95,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
             opensim_setup=args.opensim_setup,
         )
     if args.out:
-        from ..io.staging import write_text_atomic
+        from ..staging import write_text_atomic
 
         write_text_atomic(args.out, json.dumps(document, indent=2) + "\n", overwrite=True)
     print(json.dumps(document) if args.json else bench.format_report(document))

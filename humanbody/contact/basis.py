@@ -4,7 +4,7 @@ Once the geometry and the contact intervals are fixed, the pure anchored spring 
 [`law`][humanbody.contact.law] (no friction) is linear in (K_x, D_x) and (K_y, D_y), for any
 fixed vertical exponent n. [`contact_force_basis`][humanbody.contact.basis.contact_force_basis]
 gives those regressors along a sampled trajectory, for the variable-projection fit of
-[`tuning`][humanbody.dynamics.tuning]; ``tests/test_contact.py`` checks that they reproduce
+[`tuning`][humanbody.tuning.fit]; ``tests/test_contact.py`` checks that they reproduce
 [`compute_contact_forces`][humanbody.contact.forces.compute_contact_forces].
 
 Example:

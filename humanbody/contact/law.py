@@ -37,7 +37,7 @@ Decisions beyond the paper (tested in ``tests/test_contact.py``):
 
   δ₀ only sets the scale of K_y, which keeps its unit N/m (the force at depth δ₀ is
   K_y·δ₀, as in the linear law). For a fixed n the law stays linear in (K_y, D_y), so the
-  variable-projection fit ([`tuning`][humanbody.dynamics.tuning]) is unchanged, with
+  variable-projection fit ([`tuning`][humanbody.tuning.fit]) is unchanged, with
   δ₀·(δ/δ₀)ⁿ as K_y's regressor ([`basis`][humanbody.contact.basis]). Caveats: this is
   **not the paper's law**. n < 1 softens the spring with depth, and its stiffness
   dF/dδ = n·K_y·(δ/δ₀)ⁿ⁻¹ is unbounded at touchdown (a stiff start for explicit

@@ -53,7 +53,7 @@ def _vertical_law(exponent: object, reference_depth_m: object) -> tuple[float, f
 
 CONTACT_RANGES = MappingProxyType(
     {
-        # 1 N/m is humanbody.dynamics.tuning's floor: a point carrying 1 N per metre of slide is no
+        # 1 N/m is humanbody.tuning.fit's floor: a point carrying 1 N per metre of slide is no
         # horizontal contact at all; the Winter fit with friction gives 23 N/m
         # (docs/inverse.md), μ doing the work. K_x = 0 has no slip law (x₀ = x + F_x/K_x).
         "K_x_N_per_m": (1.0, 1.0e7),
@@ -61,7 +61,7 @@ CONTACT_RANGES = MappingProxyType(
         # leg's length): no contact. Above 1e7 N/m 4 points carry body weight less than
         # 0.1 mm deep (18 µm), far below the millimetre accuracy of the model's sole
         # heights: a unit mistake, not a floor (K = 1e12 gave reactions of 4.5e7 BW).
-        # The same upper bound for K_x, also humanbody.dynamics.tuning's.
+        # The same upper bound for K_x, also humanbody.tuning.fit's.
         "K_y_N_per_m": (1.0e2, 1.0e7),
         # 1e5 N·s/m is the critical damping 2·sqrt(K·m) of 250 kg on the stiffest allowed
         # spring (1e7 N/m): more is overdamped whatever K. 0 is valid (the Winter fit's D_y
@@ -73,7 +73,7 @@ CONTACT_RANGES = MappingProxyType(
         "ground_height_m": (-10.0, 10.0),
         # Wet ice is about 0.02-0.05 and rubber on dry concrete about 1; μ = 0 (no
         # horizontal force at all) is no floor anyone walks on; 3 is
-        # humanbody.dynamics.tuning's upper bound.
+        # humanbody.tuning.fit's upper bound.
         "friction_coefficient": (0.01, 3.0),
         # A depth the sole reaches: from 0.1 mm to 10 cm (deeper is sand, not a floor).
         "reference_depth_m": (1.0e-4, 0.1),

@@ -254,7 +254,7 @@ def write_summary(
     """Write ``summary.csv``, the population figures and ``summary.html`` (module docstring)
     from the trials' folders under ``out``; ``lost`` holds the trials whose task was lost
     (trial → error). Returns the columns and the rows."""
-    from ..io.staging import staged_file, write_text_atomic
+    from ..staging import staged_file, write_text_atomic
 
     columns, rows = _summary_rows(specs, out, steps, lost)
     write_text_atomic(out / "summary.csv", _csv_text(columns, rows), overwrite=True)

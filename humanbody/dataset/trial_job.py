@@ -11,7 +11,7 @@ leg's moments and angles over its normalised cycle, for the population figures),
 ``trial.json`` (status, error, steps, the inputs it was computed from) and ``log.txt``
 (whatever the trial's libraries printed, when they printed anything). The folder is built
 under a hidden temporary name beside it and renamed when complete
-([`staged_folder`][humanbody.io.staging.staged_folder]): a folder with that name is a
+([`staged_folder`][humanbody.staging.staged_folder]): a folder with that name is a
 finished trial, whatever stopped the run.
 
 A trial that fails is caught: its folder holds the steps that succeeded and a ``trial.json``
@@ -125,7 +125,7 @@ def _cycle_curves(trial, result, body) -> dict:
 
 
 def _dump(path: Path, document: object, *, indent: int | None = 2) -> None:
-    from ..io.staging import write_new
+    from ..staging import write_new
 
     write_new(path, (json.dumps(document, indent=indent) + "\n").encode("utf-8"))
 
@@ -257,7 +257,7 @@ def run_trial(
     A trial's own failure is caught and recorded in its ``trial.json``; the folder appears
     only complete. Returns ``{"trial", "status", "error", "computed", "wall_s"}``.
     """
-    from ..io.staging import staged_folder
+    from ..staging import staged_folder
 
     out = Path(out_dir) / spec.trial
     if not force and is_complete(out, spec, steps):

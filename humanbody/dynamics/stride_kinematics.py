@@ -7,7 +7,7 @@ from which [`FootMotion.points`][humanbody.dynamics.stride_kinematics.FootMotion
 any sole point's position and velocity), the joint centres, the pelvis, and ``pin.rnea``
 without external forces. The inverse dynamics
 ([`inverse_dynamics`][humanbody.dynamics.inverse.inverse_dynamics]) and the contact tuning
-([`fit_contact`][humanbody.dynamics.tuning.fit_contact]) take it; the tuning reuses one for
+([`fit_contact`][humanbody.tuning.fit.fit_contact]) take it; the tuning reuses one for
 many fits.
 
 Two choices beyond the paper, both about the stride being one of a periodic walk (the

@@ -53,6 +53,7 @@ from ..trial.filtering import lowpass_like_opensim
 from ..trial.foot_events import (
     DEFAULT_EVENT_THRESHOLD_N,
     DEFAULT_MIN_PHASE_S,
+    FootEvents,
     detect_foot_events,
 )
 from ..trial.landmarks import (
@@ -390,6 +391,29 @@ def _cycle_pct(time_s: np.ndarray, strikes: np.ndarray) -> np.ndarray:
     return 100.0 * (time_s - time_s[0]) / (time_s[-1] - time_s[0])
 
 
+def _foot_events(
+    setup, plate_force: dict, time_s: np.ndarray, threshold_N: float, min_phase_s: float
+) -> dict[str, FootEvents]:
+    """Each foot's events from its plate's vertical force; a foot never loaded is refused
+    (its reaction is unknown, not zero)."""
+    events = {
+        side: detect_foot_events(
+            *plate_force[side], threshold_N=threshold_N, min_duration_s=min_phase_s
+        )
+        for side in SIDES
+    }
+    for side in SIDES:
+        e = events[side]
+        if not (e.heel_strike_s.size or e.toe_off_s.size or e.initially_loaded):
+            raise DataError(
+                f"{setup.external_loads_file}: the {side} foot's vertical force never exceeds"
+                f" {threshold_N:g} N in {time_s[0]:g}–{time_s[-1]:g} s; humanbody needs"
+                " each foot's measured reaction over a stance (a foot off the plates has an"
+                " unknown, not a zero, reaction)"
+            )
+    return events
+
+
 def load_opensim_trial(
     setup_path: str | os.PathLike[str],
     *,
@@ -445,21 +469,7 @@ def load_opensim_trial(
     pelvis_pitch = np.arctan2(rotation[:, 1, 0], rotation[:, 0, 0])
     lengths = compute_segment_lengths(landmarks)
     reactions, plate_force = _reactions(setup, info, time_s)
-    events = {
-        side: detect_foot_events(
-            *plate_force[side], threshold_N=event_threshold_N, min_duration_s=min_phase_s
-        )
-        for side in SIDES
-    }
-    for side in SIDES:
-        e = events[side]
-        if not (e.heel_strike_s.size or e.toe_off_s.size or e.initially_loaded):
-            raise DataError(
-                f"{setup.external_loads_file}: the {side} foot's vertical force never exceeds"
-                f" {event_threshold_N:g} N in {time_s[0]:g}–{time_s[-1]:g} s; humanbody needs"
-                " each foot's measured reaction over a stance (a foot off the plates has an"
-                " unknown, not a zero, reaction)"
-            )
+    events = _foot_events(setup, plate_force, time_s, event_threshold_N, min_phase_s)
     one_of("treadmill", treadmill, ("auto", "no"))
     flat = _flat_frames(events, time_s)
     belt = _belt_velocity(landmarks, flat, time_s) if treadmill == "auto" else 0.0
@@ -469,7 +479,6 @@ def load_opensim_trial(
     foot = compute_foot_geometry(
         landmarks, sole_line_angle_rad=sole_angles, ankle_height_m=ankle_height
     )
-    leg_inertias = _model_leg_inertias(setup.model_file) if bsip == "model" else None
     label = name or setup.name or Path(setup_path).stem
     safe = "".join(c if c.isalnum() or c in "_-" else "_" for c in label) or "trial"
     subject = Subject(
@@ -480,7 +489,7 @@ def load_opensim_trial(
         foot=foot,
         name=safe,
         bsip=bsip,
-        leg_inertias=leg_inertias,
+        leg_inertias=_model_leg_inertias(setup.model_file) if bsip == "model" else None,
     )
     body = load_model(subject)
     trajectory, diagnostics = trajectory_from_landmarks(

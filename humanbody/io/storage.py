@@ -247,6 +247,166 @@ def _bad_number(path: str, line_no: int, label: str, token: str) -> DataError:
     return DataError(f"{where}: {token!r} is {kind}; every value must be a finite number")
 
 
+@dataclass(frozen=True)
+class _Header:
+    """What a storage file's header declares, with the lines that declared it."""
+
+    name: str
+    in_degrees: bool
+    n_rows: tuple[int, int] | None  # (value, line number)
+    n_columns: tuple[int, int] | None
+    end_index: int  # the index of the ``endheader`` line
+
+
+def _read_lines(file: Path) -> list[str]:
+    """The file's lines, after checking it exists, is a file and is UTF-8 text."""
+    name_of_file = str(file)
+    if not file.exists():
+        raise InputError(f"storage file {name_of_file} does not exist")
+    if not file.is_file():
+        raise InputError(f"storage file {name_of_file} is not a file")
+    try:
+        text = file.read_text(encoding="utf-8", errors="strict")
+    except UnicodeDecodeError as error:
+        raise DataError(
+            f"storage file {name_of_file} is not UTF-8 text (byte {error.start}); is it a"
+            " binary file?"
+        ) from None
+    except OSError as error:
+        raise InputError(f"cannot read storage file {name_of_file}: {error.strerror}") from None
+    if not text.strip():
+        raise DataError(f"storage file {name_of_file} is empty")
+    return text.splitlines()
+
+
+def _parse_header(name_of_file: str, lines: list[str]) -> _Header:
+    """The header up to ``endheader``: both OpenSim's current and legacy keys."""
+    name = ""
+    name_from_key = False
+    first = True
+    n_rows_declared: tuple[int, int] | None = None
+    n_columns_declared: tuple[int, int] | None = None
+    in_degrees = False
+    version: int | None = None
+    angles_line: bool | None = None
+    for index, raw in enumerate(lines):
+        line = raw.strip()
+        if not line:
+            continue
+        line_no = index + 1
+        split = _KEY_SPLIT.search(line)
+        key = line[: split.start()] if split else line
+        rest = line[split.start() :].lstrip(" \t=").strip() if split else ""
+        if key == _HEADER_TOKEN:
+            if version is None and angles_line is not None:
+                in_degrees = angles_line  # OpenSim honours it only in unversioned files
+            return _Header(name, in_degrees, n_rows_declared, n_columns_declared, index)
+        if key == "name":
+            name, name_from_key = rest, True
+        elif key in _ROWS_KEYS:
+            n_rows_declared = (_header_int(name_of_file, line_no, key, rest), line_no)
+        elif key in _COLUMNS_KEYS:
+            n_columns_declared = (_header_int(name_of_file, line_no, key, rest), line_no)
+        elif key == "version":
+            version = _header_int(name_of_file, line_no, key, rest)
+        elif key == "inDegrees":
+            in_degrees = _yes_or_no(name_of_file, line_no, rest)
+        elif line == "Angles are in degrees.":
+            angles_line = True
+        elif line == "Angles are in radians.":
+            angles_line = False
+        elif first and not name_from_key:
+            name = line
+        first = False
+    raise DataError(
+        f"storage file {name_of_file} has no line 'endheader'; the header of an OpenSim"
+        " storage file must end with it"
+    )
+
+
+def _yes_or_no(name_of_file: str, line_no: int, answer: str) -> bool:
+    if answer.lower() not in ("yes", "y", "no", "n"):
+        raise DataError(
+            f"storage file {name_of_file}, line {line_no}: inDegrees must be yes or"
+            f" no, got {answer!r}"
+        )
+    return answer.lower() in ("yes", "y")
+
+
+def _parse_labels(name_of_file: str, lines: list[str], header: _Header) -> tuple[list[str], int]:
+    """The column labels after the header (``time`` first) and their line number."""
+    index = header.end_index + 1
+    while index < len(lines) and not lines[index].strip():
+        index += 1
+    if index >= len(lines):
+        raise DataError(
+            f"storage file {name_of_file} has no column labels after 'endheader'"
+            f" (line {header.end_index + 1})"
+        )
+    labels_line_no = index + 1
+    all_labels = lines[index].split()
+    if all_labels[0] != "time":
+        raise DataError(
+            f"storage file {name_of_file}, line {labels_line_no}: the first column label must"
+            f" be 'time', got {all_labels[0]!r}"
+        )
+
+    def duplicate(message: str) -> DataError:
+        return DataError(f"storage file {name_of_file}, line {labels_line_no}: {message}")
+
+    _check_unique(all_labels, duplicate, offset=0)
+    if header.n_columns is not None and header.n_columns[0] != len(all_labels):
+        value, line_no = header.n_columns
+        raise DataError(
+            f"storage file {name_of_file}, line {line_no}: the header declares {value} columns"
+            f" (time included) but line {labels_line_no} has {len(all_labels)} labels"
+        )
+    return all_labels, labels_line_no
+
+
+def _parse_rows(
+    name_of_file: str, lines: list[str], all_labels: list[str], labels_line_no: int
+) -> tuple[np.ndarray, list[int]]:
+    """The data rows as one finite float table, and the line number of each row."""
+    n_columns = len(all_labels)
+    tokens_of_rows: list[list[str]] = []
+    row_lines: list[int] = []
+    for index in range(labels_line_no, len(lines)):
+        tokens = lines[index].split()
+        if not tokens:
+            continue
+        if len(tokens) != n_columns:
+            is_last = not any(s.strip() for s in lines[index + 1 :])
+            fewer = len(tokens) < n_columns
+            hint = " (truncated file?)" if fewer and is_last else ""
+            raise DataError(
+                f"storage file {name_of_file}, line {index + 1}: {len(tokens)} values but"
+                f" {n_columns} labels (time included){hint}"
+            )
+        tokens_of_rows.append(tokens)
+        row_lines.append(index + 1)
+    try:
+        # All numbers converted at once (in C); a failure is located row by row below.
+        table = np.array(tokens_of_rows, dtype=float).reshape(len(tokens_of_rows), n_columns)
+    except ValueError:
+        table = None
+    if table is None or not np.all(np.isfinite(table)):
+        for tokens, line_no in zip(tokens_of_rows, row_lines, strict=True):
+            for token, label in zip(tokens, all_labels, strict=True):
+                try:
+                    ok = math.isfinite(float(token))
+                except ValueError:
+                    ok = False
+                if not ok:
+                    raise _bad_number(name_of_file, line_no, label, token)
+    if not tokens_of_rows:
+        raise DataError(
+            f"storage file {name_of_file} has no data rows after the labels"
+            f" (line {labels_line_no})"
+        )
+    return table, row_lines
+
+
 def read_storage(path: str | os.PathLike[str]) -> Storage:
     """Read an OpenSim storage file (.mot or .sto), current or legacy header.
 
@@ -267,147 +427,15 @@ def read_storage(path: str | os.PathLike[str]) -> Storage:
     """
     file = Path(path)
     name_of_file = str(file)
-    if not file.exists():
-        raise InputError(f"storage file {name_of_file} does not exist")
-    if not file.is_file():
-        raise InputError(f"storage file {name_of_file} is not a file")
-    try:
-        text = file.read_text(encoding="utf-8", errors="strict")
-    except UnicodeDecodeError as error:
-        raise DataError(
-            f"storage file {name_of_file} is not UTF-8 text (byte {error.start}); is it a"
-            " binary file?"
-        ) from None
-    except OSError as error:
-        raise InputError(f"cannot read storage file {name_of_file}: {error.strerror}") from None
-    lines = text.splitlines()
-    if not text.strip():
-        raise DataError(f"storage file {name_of_file} is empty")
-
-    # --- header ---------------------------------------------------------------------
-    name = ""
-    name_from_key = False
-    first = True
-    n_rows_declared: tuple[int, int] | None = None  # (value, line number)
-    n_columns_declared: tuple[int, int] | None = None
-    in_degrees = False
-    version: int | None = None
-    angles_line: bool | None = None
-    end_index = None
-    for index, raw in enumerate(lines):
-        line = raw.strip()
-        if not line:
-            continue
-        line_no = index + 1
-        split = _KEY_SPLIT.search(line)
-        key = line[: split.start()] if split else line
-        rest = line[split.start() :].lstrip(" \t=").strip() if split else ""
-        if key == _HEADER_TOKEN:
-            end_index = index
-            break
-        if key == "name":
-            name, name_from_key = rest, True
-        elif key in _ROWS_KEYS:
-            n_rows_declared = (_header_int(name_of_file, line_no, key, rest), line_no)
-        elif key in _COLUMNS_KEYS:
-            n_columns_declared = (_header_int(name_of_file, line_no, key, rest), line_no)
-        elif key == "version":
-            version = _header_int(name_of_file, line_no, key, rest)
-        elif key == "inDegrees":
-            answer = rest.lower()
-            if answer not in ("yes", "y", "no", "n"):
-                raise DataError(
-                    f"storage file {name_of_file}, line {line_no}: inDegrees must be yes or"
-                    f" no, got {rest!r}"
-                )
-            in_degrees = answer in ("yes", "y")
-        elif line == "Angles are in degrees.":
-            angles_line = True
-        elif line == "Angles are in radians.":
-            angles_line = False
-        elif first and not name_from_key:
-            name = line
-        first = False
-    if end_index is None:
-        raise DataError(
-            f"storage file {name_of_file} has no line 'endheader'; the header of an OpenSim"
-            " storage file must end with it"
-        )
-    if version is None and angles_line is not None:
-        in_degrees = angles_line  # OpenSim honours this sentence only in unversioned files
-
-    # --- labels ---------------------------------------------------------------------
-    index = end_index + 1
-    while index < len(lines) and not lines[index].strip():
-        index += 1
-    if index >= len(lines):
-        raise DataError(
-            f"storage file {name_of_file} has no column labels after 'endheader'"
-            f" (line {end_index + 1})"
-        )
-    labels_line_no = index + 1
-    all_labels = lines[index].split()
-    if all_labels[0] != "time":
-        raise DataError(
-            f"storage file {name_of_file}, line {labels_line_no}: the first column label must"
-            f" be 'time', got {all_labels[0]!r}"
-        )
-    labels = tuple(all_labels[1:])
-
-    def duplicate(message: str) -> DataError:
-        return DataError(f"storage file {name_of_file}, line {labels_line_no}: {message}")
-
-    _check_unique(all_labels, duplicate, offset=0)
-    if n_columns_declared is not None and n_columns_declared[0] != len(all_labels):
-        value, line_no = n_columns_declared
-        raise DataError(
-            f"storage file {name_of_file}, line {line_no}: the header declares {value} columns"
-            f" (time included) but line {labels_line_no} has {len(all_labels)} labels"
-        )
-
-    # --- rows -----------------------------------------------------------------------
-    n_columns = len(all_labels)
-    tokens_of_rows: list[list[str]] = []
-    row_lines: list[int] = []
-    for index in range(labels_line_no, len(lines)):
-        tokens = lines[index].split()
-        if not tokens:
-            continue
-        if len(tokens) != n_columns:
-            is_last = not any(s.strip() for s in lines[index + 1 :])
-            fewer = len(tokens) < n_columns
-            hint = " (truncated file?)" if fewer and is_last else ""
-            raise DataError(
-                f"storage file {name_of_file}, line {index + 1}: {len(tokens)} values but"
-                f" {n_columns} labels (time included){hint}"
-            )
-        tokens_of_rows.append(tokens)
-        row_lines.append(index + 1)
-    rows = tokens_of_rows
-    try:
-        # All numbers converted at once (in C); a failure is located row by row below.
-        table = np.array(tokens_of_rows, dtype=float).reshape(len(rows), n_columns)
-    except ValueError:
-        table = None
-    if table is None or not np.all(np.isfinite(table)):
-        for tokens, line_no in zip(tokens_of_rows, row_lines, strict=True):
-            for token, label in zip(tokens, all_labels, strict=True):
-                try:
-                    ok = math.isfinite(float(token))
-                except ValueError:
-                    ok = False
-                if not ok:
-                    raise _bad_number(name_of_file, line_no, label, token)
-    if not rows:
-        raise DataError(
-            f"storage file {name_of_file} has no data rows after the labels"
-            f" (line {labels_line_no})"
-        )
-    if n_rows_declared is not None and n_rows_declared[0] != len(rows):
-        value, line_no = n_rows_declared
+    lines = _read_lines(file)
+    header = _parse_header(name_of_file, lines)
+    all_labels, labels_line_no = _parse_labels(name_of_file, lines, header)
+    table, row_lines = _parse_rows(name_of_file, lines, all_labels, labels_line_no)
+    if header.n_rows is not None and header.n_rows[0] != len(table):
+        value, line_no = header.n_rows
         raise DataError(
             f"storage file {name_of_file}, line {line_no}: the header declares {value} rows"
-            f" but the file has {len(rows)} data rows (lines {row_lines[0]}-{row_lines[-1]})"
+            f" but the file has {len(table)} data rows (lines {row_lines[0]}-{row_lines[-1]})"
         )
     time_s = table[:, 0]
     steps = np.diff(time_s)
@@ -419,11 +447,11 @@ def read_storage(path: str | os.PathLike[str]) -> Storage:
             f" {row_lines[i]} (t = {time_s[i]!r} s)"
         )
     return Storage(
-        name=name,
+        name=header.name,
         time_s=time_s,
-        labels=labels,
+        labels=tuple(all_labels[1:]),
         values=table[:, 1:],
-        in_degrees=in_degrees,
+        in_degrees=header.in_degrees,
         source=name_of_file,
     )
 

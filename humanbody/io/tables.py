@@ -8,7 +8,7 @@ import io
 import os
 from pathlib import Path
 
-from .staging import write_text_atomic
+from ..staging import write_text_atomic
 
 __all__ = [
     "INVERSE_CSV_COLUMNS",

@@ -435,7 +435,7 @@ def _write_both(path: Path, text: str, mesh: Path) -> None:
     Each is written under a temporary name; the mesh is renamed into place just before
     the URDF, and a failure after that removes the new mesh (and any folder made for it).
     """
-    from ..io.staging import staged_file
+    from ..staging import staged_file
 
     mesh_text = unit_sphere_obj()
     mesh_existed = mesh.is_file()
@@ -466,6 +466,6 @@ def _write_both(path: Path, text: str, mesh: Path) -> None:
 
 
 def _write_text(path: Path, text: str) -> None:
-    from ..io.staging import write_new
+    from ..staging import write_new
 
     write_new(path, text.encode("utf-8"))

@@ -13,7 +13,7 @@ that its files are theirs:
 5. ``index.html``: a report of all the above, its numbers formatted from the JSON files.
 
 The folder is built under a temporary name beside its target and renamed when complete
-([`staged_folder`][humanbody.io.staging.staged_folder]): Ctrl-C, SIGTERM or a full disk
+([`staged_folder`][humanbody.staging.staged_folder]): Ctrl-C, SIGTERM or a full disk
 leaves no partial folder, and the next run needs no ``force``. Only the wall-time entries
 of ``simulate.json`` (``wall_s``, ``fit_wall_s``, ``command_wall_s``) differ from one run to
 the next; everything else is byte-identical.
@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from ..io.staging import staged_folder, write_text_atomic
+from ..staging import staged_folder, write_text_atomic
 from .progress import StepProgress
 
 __all__ = ["DEMO_FILES", "DemoResult", "run_demo"]

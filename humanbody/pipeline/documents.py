@@ -25,8 +25,8 @@ if TYPE_CHECKING:
     import numpy as np
 
     from ..contact.params import ContactParams
-    from ..dynamics.tuning import ContactFit
     from ..trial.record import Trial
+    from ..tuning.fit import ContactFit
 
 __all__ = [
     "SIGNIFICANT_DIGITS",
@@ -109,7 +109,7 @@ def contact_params_document(contact: ContactParams, sole_offsets_m: np.ndarray) 
         >>> params["K_y_N_per_m"], params["vertical_exponent"], len(params)
         (50000.0, 1.0, 16)
     """
-    from ..dynamics.tuning import sole_offset_params
+    from ..tuning.fit import sole_offset_params
 
     out: dict = contact.to_dict()
     out.update(sole_offset_params(sole_offsets_m))
@@ -173,7 +173,7 @@ def fit_diagnostics(fit: ContactFit, timing: bool = False) -> dict:
     iterations, starts, and with ``timing`` the wall time [s] (not reproducible).
 
     Args:
-        fit: A [`ContactFit`][humanbody.dynamics.tuning.ContactFit].
+        fit: A [`ContactFit`][humanbody.tuning.fit.ContactFit].
         timing: Include ``wall_time_s``.
     """
     diagnostics = {

@@ -6,7 +6,7 @@ command) and returns an [`InverseRun`][humanbody.pipeline.inverse.InverseRun]: t
 and ``document``, the JSON object that ``humanbody inverse --json`` prints.
 
 * Winter's stride (no setup): the inverse dynamics with the soft contact, tuned on the spot
-  ([`fit_contact`][humanbody.dynamics.tuning.fit_contact]) or read from a ``tune --json``
+  ([`fit_contact`][humanbody.tuning.fit.fit_contact]) or read from a ``tune --json``
   file (``params_path``), and with his measured ground reaction, with both leg-parameter
   tables (the model check).
 * An OpenSim trial (``opensim_setup``, or a loaded ``trial``): each foot's measured
@@ -45,10 +45,10 @@ from .tune import StageOptions, load_stage_trial, load_winter_walk
 if TYPE_CHECKING:
     from ..compare import GaitReference
     from ..dynamics.inverse import InverseDynamicsResult
-    from ..dynamics.tuning import ContactFit
     from ..model.load import BodyModel
     from ..trial.record import Trial
     from ..trial.winter_gait import WinterGait
+    from ..tuning.fit import ContactFit
 
 __all__ = ["InverseOptions", "InverseRun", "run_inverse", "write_inverse_plots"]
 
@@ -157,10 +157,10 @@ def run_inverse(
 def _run_winter_inverse(options: InverseOptions) -> InverseRun:
     from ..compare import compute_metrics
     from ..dynamics.inverse import inverse_dynamics
-    from ..dynamics.tuning import ContactFitOptions, fit_contact
     from ..io.winter import load_winter_trial, winter_stride_trajectory
     from ..model.load import load_model
     from ..model.subjects import winter_subject
+    from ..tuning.fit import ContactFitOptions, fit_contact
 
     walk = load_winter_walk(options.bsip)
     body, trajectory, reference = walk.body, walk.trajectory, walk.reference

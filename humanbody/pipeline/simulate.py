@@ -237,8 +237,8 @@ def _contact(body, trajectory, trial, config, source):
         tuned = tune_trial_contact(trial, body=body, friction=False).fit
     else:
         from ..compare import winter_reference
-        from ..dynamics.tuning import ContactFitOptions, fit_contact
         from ..io.winter_tables import load_winter
+        from ..tuning.fit import ContactFitOptions, fit_contact
 
         reference = winter_reference(load_winter(), trajectory)
         tuned = fit_contact(

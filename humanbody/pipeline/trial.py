@@ -240,7 +240,7 @@ class TrialTuning:
     """The contact tuned against a trial's measured reactions.
 
     Attributes:
-        fit: The fit ([`ContactFit`][humanbody.dynamics.tuning.ContactFit]): constants, sole
+        fit: The fit ([`ContactFit`][humanbody.tuning.fit.ContactFit]): constants, sole
             offsets, result.
         metrics: Ground reactions of both feet over their stances
             ([`compute_trial_grf_metrics`][humanbody.pipeline.trial.compute_trial_grf_metrics])
@@ -253,10 +253,10 @@ class TrialTuning:
 
 
 def tune_trial_contact(trial: Trial, *, body: BodyModel | None = None, **options) -> TrialTuning:
-    """Tune the soft contact ([`fit_contact`][humanbody.dynamics.tuning.fit_contact]) against
+    """Tune the soft contact ([`fit_contact`][humanbody.tuning.fit.fit_contact]) against
     a trial's measured reactions, both feet on their own motion; ``options`` go to
     ``fit_contact`` (``left_foot`` is ignored: both feet are the trial's)."""
-    from ..dynamics.tuning import ContactFitOptions, fit_contact
+    from ..tuning.fit import ContactFitOptions, fit_contact
 
     body = _body(trial, body)
     if options.get("moment_weight", 0.0) > 0.0 and trial.reference_moments_Nm is None:
@@ -309,10 +309,10 @@ def winter_tuned_contact() -> tuple[ContactParams, np.ndarray, float]:
     (4, 2) array) and his body mass [kg]. Computed once per process: it depends on the
     packaged data alone."""
     from ..compare import winter_reference
-    from ..dynamics.tuning import fit_contact
     from ..io.winter import winter_stride_trajectory
     from ..io.winter_tables import load_winter
     from ..model.subjects import winter_subject
+    from ..tuning.fit import fit_contact
 
     gait = load_winter()
     subject = winter_subject()

@@ -15,7 +15,7 @@ tuning stages on the trial and writes, into one folder:
 * ``index.html``: a report of the above.
 
 The folder is built under a temporary name beside the target and renamed when complete
-([`staged_folder`][humanbody.io.staging.staged_folder]), so an interruption, a full disk or
+([`staged_folder`][humanbody.staging.staged_folder]), so an interruption, a full disk or
 a signal leaves no half-written report that looks done, and ``force`` replaces an old
 report only once the new one is complete.
 """
@@ -76,13 +76,13 @@ def run_trial_demo(
         MissingDependencyError: ``opensim`` is not installed.
     """
     from ..io.opensim_trial import load_opensim_trial
-    from ..io.staging import staged_folder, write_text_atomic
     from ..io.tables import write_inverse_csv
     from ..model.urdf import write_urdf
     from ..plots import plot_trial_moments, plot_trial_reactions
     from ..replay.html import write_replay_html
     from ..replay.sources import replay_from_inverse
     from ..report.trial_demo import build_trial_report
+    from ..staging import staged_folder, write_text_atomic
     from .inverse import run_inverse
     from .trial import with_opensim_reference, write_moments_sto
     from .tune import TuneOptions, run_tune

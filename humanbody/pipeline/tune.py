@@ -5,7 +5,7 @@ tune`` runs it.
 [`TuneOptions`][humanbody.pipeline.tune.TuneOptions] (one field per option of the command)
 and returns a [`TuneRun`][humanbody.pipeline.tune.TuneRun]: the fit, and ``document``, the
 JSON object that ``humanbody tune --json`` prints. Winter's stride by default
-([`fit_contact`][humanbody.dynamics.tuning.fit_contact]), or an OpenSim trial
+([`fit_contact`][humanbody.tuning.fit.fit_contact]), or an OpenSim trial
 ([`tune_trial_contact`][humanbody.pipeline.trial.tune_trial_contact], with the cross-trial
 test of Winter's contact on it). [`StageOptions`][humanbody.pipeline.tune.StageOptions] holds
 what the inverse stage ([`humanbody.pipeline.inverse`][humanbody.pipeline.inverse]) shares.
@@ -34,11 +34,11 @@ from .documents import contact_params_document, fit_diagnostics, round_document,
 
 if TYPE_CHECKING:
     from ..compare import GaitReference
-    from ..dynamics.tuning import ContactFit
     from ..model.load import BodyModel
     from ..trial.record import Trial
     from ..trial.trajectory import Trajectory
     from ..trial.winter_gait import WinterGait
+    from ..tuning.fit import ContactFit
 
 __all__ = [
     "BSIP_CHOICES",
@@ -109,8 +109,8 @@ class StageOptions:
             raise InputError("--bsip model needs --opensim-setup (the .osim model's inertials)")
 
     def fit_options(self) -> dict:
-        """The keyword arguments of [`fit_contact`][humanbody.dynamics.tuning.fit_contact]."""
-        from ..dynamics.tuning import DEFAULT_MOMENT_WEIGHT
+        """The keyword arguments of [`fit_contact`][humanbody.tuning.fit.fit_contact]."""
+        from ..tuning.fit import DEFAULT_MOMENT_WEIGHT
 
         return {
             "moment_weight": DEFAULT_MOMENT_WEIGHT
@@ -151,7 +151,7 @@ class TuneOptions(StageOptions):
             object.__setattr__(self, "tradeoff", weights)
 
     def fit_options(self) -> dict:
-        """The keyword arguments of [`fit_contact`][humanbody.dynamics.tuning.fit_contact]."""
+        """The keyword arguments of [`fit_contact`][humanbody.tuning.fit.fit_contact]."""
         return {
             **super().fit_options(),
             "fit_x_offsets": self.fit_x_offsets,
@@ -166,7 +166,7 @@ class TuneRun:
 
     Attributes:
         document: The JSON object of ``humanbody tune --json``, rounded as it prints it.
-        fit: The [`ContactFit`][humanbody.dynamics.tuning.ContactFit] (constants, sole
+        fit: The [`ContactFit`][humanbody.tuning.fit.ContactFit] (constants, sole
             offsets, the inverse dynamics with them).
         tradeoff_fits: One fit per weight of ``options.tradeoff`` (Winter's stride).
         trial: The trial, or ``None`` for Winter's stride.
@@ -234,7 +234,7 @@ def run_tune(
         InputError: ``tradeoff`` with a trial, or a bad trial.
         FitError: The fit fails.
     """
-    from ..dynamics.tuning import ContactFitOptions, fit_contact, fit_tradeoff
+    from ..tuning.fit import ContactFitOptions, fit_contact, fit_tradeoff
 
     options = TuneOptions() if options is None else options
     if trial is not None or options.opensim_setup is not None:

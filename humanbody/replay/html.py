@@ -31,8 +31,8 @@ from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
 from .._validate import float_in_range
 from ..exceptions import InputError, ReplayError
-from ..io.staging import write_text_atomic
 from ..model.load import BodyModel
+from ..staging import write_text_atomic
 from .scene import build_animation, build_scene, compute_ground_range_m, draw_frame
 from .trajectory import ReplayTrajectory
 

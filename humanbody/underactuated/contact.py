@@ -81,7 +81,7 @@ def build_contact_body(
     [`simulate`][humanbody.dynamics.forward.simulate] puts the contact on every point of
     ``body.contact_frame_ids``; this copy keeps only the feet that may touch the ground and
     moves each sole point by its (x, y) offset in the foot SCS (as
-    [`fit_contact`][humanbody.dynamics.tuning.fit_contact] tunes them). The original model is
+    [`fit_contact`][humanbody.tuning.fit.fit_contact] tunes them). The original model is
     not changed.
 
     Args:

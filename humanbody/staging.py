@@ -24,7 +24,7 @@ import threading
 from collections.abc import Iterator
 from pathlib import Path
 
-from ..exceptions import HumanbodyError, InputError
+from .exceptions import HumanbodyError, InputError
 
 __all__ = [
     "check_folder_target",

@@ -1,10 +1,10 @@
 """Tuning of the soft contact (K, D and sole offsets) against Winter's ground reactions.
 
-[`fit_contact`][humanbody.dynamics.tuning.fit_contact] returns a
-[`ContactFit`][humanbody.dynamics.tuning.ContactFit] (the constants, the sole offsets, the
+[`fit_contact`][humanbody.tuning.fit.fit_contact] returns a
+[`ContactFit`][humanbody.tuning.fit.ContactFit] (the constants, the sole offsets, the
 metrics and the fit's diagnostics); its options are a
-[`ContactFitOptions`][humanbody.dynamics.tuning.ContactFitOptions].
-[`fit_tradeoff`][humanbody.dynamics.tuning.fit_tradeoff] fits a list of moment weights, each
+[`ContactFitOptions`][humanbody.tuning.fit.ContactFitOptions].
+[`fit_tradeoff`][humanbody.tuning.fit.fit_tradeoff] fits a list of moment weights, each
 continuing from the previous one. The figures the fit reaches on Winter's stride are in
 docs/inverse.md.
 
@@ -32,11 +32,11 @@ What is fitted, and why:
 
 Method: variable projection. For given sole points the anchored law, the joint torques and
 the root residual are linear in (K_x, D_x, K_y, D_y): a non-negative least squares
-([`tuning_problem`][humanbody.dynamics.tuning_problem], where the objective is written out).
+([`tuning_problem`][humanbody.tuning.problem], where the objective is written out).
 The points are placed by a grid coordinate descent from several starts, refined and polished
-([`search_sole_points`][humanbody.dynamics.tuning_search.search_sole_points]); with friction
+([`search_sole_points`][humanbody.tuning.search.search_sole_points]); with friction
 a last stage fits (μ, K_x, D_x) on the full nonlinear law
-([`fit_friction`][humanbody.dynamics.tuning_search.fit_friction]), the geometry search then
+([`fit_friction`][humanbody.tuning.search.fit_friction]), the geometry search then
 leaving out the anchored law's horizontal reaction (``geometry_horizontal_weight``). The
 final metrics are computed by [`inverse_dynamics`][humanbody.dynamics.inverse.inverse_dynamics]
 itself.
@@ -54,14 +54,14 @@ import numpy as np
 from .._validate import _is_bool, finite_array, float_in_range, nonnegative_float
 from ..compare import GaitReference, compute_metrics
 from ..contact.params import DEFAULT_REFERENCE_DEPTH_M, ContactParams, _vertical_law
+from ..dynamics.inverse import InverseDynamicsResult, inverse_dynamics
+from ..dynamics.stride_kinematics import StrideKinematics, compute_stride_kinematics
 from ..exceptions import InputError
 from ..model.load import BodyModel
 from ..model.urdf import CONTACT_POINT_NAMES
 from ..trial.trajectory import Trajectory
-from .inverse import InverseDynamicsResult, inverse_dynamics
-from .stride_kinematics import StrideKinematics, compute_stride_kinematics
-from .tuning_problem import JOINTS, ContactFitProblem
-from .tuning_search import _MIN_STIFFNESS_N_PER_M, fit_friction, search_sole_points
+from .problem import JOINTS, ContactFitProblem
+from .search import _MIN_STIFFNESS_N_PER_M, fit_friction, search_sole_points
 
 __all__ = [
     "DEFAULT_MOMENT_WEIGHT",
@@ -90,7 +90,7 @@ def _flag(name: str, value: object) -> bool:
 
 @dataclass(frozen=True)
 class ContactFitOptions:
-    """What [`fit_contact`][humanbody.dynamics.tuning.fit_contact] fits and how hard it searches.
+    """What [`fit_contact`][humanbody.tuning.fit.fit_contact] fits and how hard it searches.
 
     Examples:
         >>> options = ContactFitOptions(friction=False, moment_weight=0.1)
@@ -257,7 +257,7 @@ def fit_contact(
         reference: Winter's reactions and moments on its samples
             ([`winter_reference`][humanbody.compare.winter_reference]).
         options: What is fitted and how
-            ([`ContactFitOptions`][humanbody.dynamics.tuning.ContactFitOptions]); default
+            ([`ContactFitOptions`][humanbody.tuning.fit.ContactFitOptions]); default
             ``ContactFitOptions()``.
         left_foot: ``"model"`` or ``"shifted_right"`` (Winter's stride,
             [`stride_kinematics`][humanbody.dynamics.stride_kinematics]).
@@ -267,7 +267,7 @@ def fit_contact(
             ``left_foot`` then wins over the argument.
         initial_offsets_m: Sole offsets (4, 2) [m] of a previous fit, refined as well as
             the grid search's best (continuation over weights,
-            [`fit_tradeoff`][humanbody.dynamics.tuning.fit_tradeoff]).
+            [`fit_tradeoff`][humanbody.tuning.fit.fit_tradeoff]).
 
     Returns:
         The tuned contact with its metrics and diagnostics.
@@ -341,7 +341,7 @@ def fit_tradeoff(
     *,
     left_foot: str = "model",
 ) -> list[ContactFit]:
-    """One [`fit_contact`][humanbody.dynamics.tuning.fit_contact] per moment weight, in the
+    """One [`fit_contact`][humanbody.tuning.fit.fit_contact] per moment weight, in the
     given order.
 
     The kinematics are computed once, and each fit also refines the previous weight's sole

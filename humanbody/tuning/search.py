@@ -4,15 +4,15 @@ The objective is rough in the points' places: a point entering the ground one sa
 moves its anchor and switches its damper on, so the objective jumps, and local searches from
 one start (Nelder-Mead or finite-difference trust regions) stop in one of many local minima.
 Every point contributes additively to every row of the linear system
-([`ContactFitProblem`][humanbody.dynamics.tuning_problem.ContactFitProblem]), so
-[`search_sole_points`][humanbody.dynamics.tuning_search.search_sole_points] is a coordinate
+([`ContactFitProblem`][humanbody.tuning.problem.ContactFitProblem]), so
+[`search_sole_points`][humanbody.tuning.search.search_sole_points] is a coordinate
 descent that moves one point at a time to the best of *all* candidate places at once (a grid
 of 1 cm along the foot by 2 mm in depth, the 4-variable NNLS solved in closed form per
 candidate), from several starts; then the same descent on finer local grids (down to 0.1 mm
 by 0.01 mm), then a bounded Nelder-Mead polish.
-[`fit_friction`][humanbody.dynamics.tuning_search.fit_friction] then fits (μ, K_x, D_x) on
+[`fit_friction`][humanbody.tuning.search.fit_friction] then fits (μ, K_x, D_x) on
 the full nonlinear law (a coarse grid, then Nelder-Mead in log space from its two best
-points), the geometry and (K_y, D_y) fixed. [`fit_contact`][humanbody.dynamics.tuning.fit_contact]
+points), the geometry and (K_y, D_y) fixed. [`fit_contact`][humanbody.tuning.fit.fit_contact]
 runs both.
 """
 
@@ -26,9 +26,9 @@ from scipy.optimize import minimize
 
 from ..contact.forces import compute_contact_forces
 from ..contact.params import ContactParams
+from ..dynamics.stride_kinematics import FOOT_SIDES, StrideKinematics
 from ..exceptions import FitError
-from .stride_kinematics import FOOT_SIDES, StrideKinematics
-from .tuning_problem import ContactFitProblem, nonnegative_costs
+from .problem import ContactFitProblem, nonnegative_costs
 
 __all__ = ["OFFSET_BOUNDS_M", "fit_friction", "search_sole_points"]
 

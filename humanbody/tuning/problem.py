@@ -5,12 +5,12 @@ and the touchdown anchors are fixed and the pure anchored law is linear in (K_x,
 D_y) (as in [`contact_force_basis`][humanbody.contact.basis.contact_force_basis]; for a power-law
 vertical spring of fixed exponent n, K_y's regressor is δ₀·(δ/δ₀)ⁿ); so are the joint torques
 and the root residual, by the linearity of RNEA in the external forces (τ = τ₀ − Σ Jᵀf).
-[`ContactFitProblem`][humanbody.dynamics.tuning_problem.ContactFitProblem] builds those rows
+[`ContactFitProblem`][humanbody.tuning.problem.ContactFitProblem] builds those rows
 and solves the inner non-negative least squares for given points;
-[`nonnegative_costs`][humanbody.dynamics.tuning_problem.nonnegative_costs] solves the same
+[`nonnegative_costs`][humanbody.tuning.problem.nonnegative_costs] solves the same
 4-variable problem in closed form for a batch of candidates. The search over the points is
-[`tuning_search`][humanbody.dynamics.tuning_search]'s, the fit
-[`tuning`][humanbody.dynamics.tuning]'s.
+[`tuning_search`][humanbody.tuning.search]'s, the fit
+[`tuning`][humanbody.tuning.fit]'s.
 
 Objective (all samples of the stride but the closing one):
 ``(1 − w)·mean((ΔF/BW)²) + w·mean((Δτ/m)²) + w_root·mean((R/BW)² + (M/m)²)`` with ΔF the
@@ -28,8 +28,8 @@ from scipy.optimize import nnls
 from ..compare import GaitReference
 from ..contact.basis import _power_spring
 from ..contact.params import DEFAULT_REFERENCE_DEPTH_M, _vertical_law
+from ..dynamics.stride_kinematics import FOOT_SIDES, StrideKinematics
 from ..exceptions import InputError
-from .stride_kinematics import FOOT_SIDES, StrideKinematics
 
 __all__ = ["JOINTS", "ContactFitProblem", "nonnegative_costs"]
 
@@ -48,8 +48,8 @@ class ContactFitProblem:
     objective (module docstring). Every sole point contributes additively to every row, so
     the rows are built per point, shape (n_points, n_rows, 4) over [K_x, D_x, K_y, D_y], and
     summed: the same code serves the 4 points of a candidate sole and a grid of candidate
-    points ([`tuning_search`][humanbody.dynamics.tuning_search]).
-    [`solve_local`][humanbody.dynamics.tuning_problem.ContactFitProblem.solve_local] is the
+    points ([`tuning_search`][humanbody.tuning.search]).
+    [`solve_local`][humanbody.tuning.problem.ContactFitProblem.solve_local] is the
     inner problem for given points; ``n_evaluations`` counts the objective evaluations.
 
     Examples:

@@ -20,7 +20,7 @@ dynamics sees. The model's point P_t is its centre of pressure on its ground lin
 pushes (F_y > 1 N); elsewhere P_m with the couple that keeps the wrench exact.
 
 Example:
-    >>> from humanbody.dynamics.moment_error import MOMENT_ERROR_PARTS
+    >>> from humanbody.tuning.moment_error import MOMENT_ERROR_PARTS
     >>> MOMENT_ERROR_PARTS
     ('vertical', 'horizontal', 'point')
 """
@@ -34,11 +34,7 @@ import numpy as np
 
 from .._validate import readonly_map
 from ..contact.params import ContactParams
-from ..exceptions import InputError
-from ..model.load import BodyModel
-from ..trial.record import FootReaction
-from ..trial.trajectory import Trajectory
-from .inverse import (
+from ..dynamics.inverse import (
     FOOT_SIDES,
     JOINT_NAMES,
     InverseDynamicsResult,
@@ -46,6 +42,10 @@ from .inverse import (
     compute_stride_kinematics,
     inverse_dynamics,
 )
+from ..exceptions import InputError
+from ..model.load import BodyModel
+from ..trial.record import FootReaction
+from ..trial.trajectory import Trajectory
 
 __all__ = ["MOMENT_ERROR_PARTS", "MomentErrorDecomposition", "compute_moment_error_parts"]
 
