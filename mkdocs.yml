@@ -14,6 +14,7 @@ nav:
   - Performance: performance.md
   - Validation: validation.md
   - Comparison with other tools: comparison.md
+  - Architecture: architecture.md
   - API reference: api.md
 plugins:
   - search

@@ -55,4 +55,4 @@ def test_the_package_has_examples():
         except ImportError:
             continue
         count += sum(len(t.examples) for t in finder.find(module, name))
-    assert count >= 20, count
+    assert count >= 300, count  # 379 when written: a broken finder finds none

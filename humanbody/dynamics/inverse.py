@@ -331,7 +331,7 @@ def inverse_dynamics(
     """Joint torques and root residual of a motion, with ground reactions on both feet.
 
     Examples:
-        >>> from humanbody.contact.law import ContactParams
+        >>> from humanbody.contact.params import ContactParams
         >>> from humanbody.io.winter import winter_stride_trajectory
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject

@@ -103,7 +103,7 @@ def contact_params_document(contact: ContactParams, sole_offsets_m: np.ndarray) 
 
     Example:
         >>> import numpy as np
-        >>> from humanbody.contact.law import ContactParams
+        >>> from humanbody.contact.params import ContactParams
         >>> contact = ContactParams(5e4, 5e4, 300.0, 300.0)
         >>> params = contact_params_document(contact, np.zeros((4, 2)))
         >>> params["K_y_N_per_m"], params["vertical_exponent"], len(params)

@@ -12,7 +12,7 @@ a drop.
 Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
-    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import winter_stride_trajectory
     >>> body = load_model(winter_subject())
     >>> contact = nominal_contact(body, winter_stride_trajectory(body))
     >>> contact.K_y_N_per_m, contact.D_y_Ns_per_m

@@ -9,7 +9,7 @@ hold the problem. Both give the same columns to rounding.
 Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
-    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import winter_stride_trajectory
     >>> from humanbody.io.winter import load_winter_trial
     >>> from humanbody.underactuated import ShootingProblem, UnderactuatedConfig, nominal_contact
     >>> body = load_model(winter_subject())

@@ -13,7 +13,7 @@ parameters with the same options and computes the same metrics.
 Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
-    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import winter_stride_trajectory
     >>> body = load_model(winter_subject())
     >>> stride = winter_stride_trajectory(body)
     >>> quick = FitOptions(n_starts=1, max_iterations=1, n_workers=1)

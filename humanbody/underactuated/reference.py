@@ -8,7 +8,7 @@ stride ([`load_winter_trial`][humanbody.io.winter.load_winter_trial]), loaded on
 Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
-    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import winter_stride_trajectory
     >>> body = load_model(winter_subject())
     >>> stride = winter_stride_trajectory(body)
     >>> q, v = state_at_cycle(body, stride, 12.0)

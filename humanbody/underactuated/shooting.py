@@ -16,7 +16,7 @@ read the same samples.
 Examples:
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject
-    >>> from humanbody.trial.trajectory import winter_stride_trajectory
+    >>> from humanbody.io.winter import winter_stride_trajectory
     >>> from humanbody.io.winter import load_winter_trial
     >>> from humanbody.underactuated import UnderactuatedConfig, nominal_contact
     >>> body = load_model(winter_subject())
