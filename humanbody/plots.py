@@ -36,6 +36,7 @@ from .underactuated.result import UnderactuatedResult
 __all__ = [
     "plot_ground_reactions",
     "plot_joint_torques",
+    "plot_moment_error_parts",
     "plot_tradeoff",
     "plot_trial_moments",
     "plot_trial_reactions",
@@ -593,4 +594,54 @@ def plot_underactuated_torques(
         f"Joint torques of the underactuated model and {_reference_title(trial, moments=True)}"
         " (the paper's figure 6 uses Chapman 2008, not available)"
     )
+    return _save(figure, path)
+
+
+_PART_STYLES = (
+    ("vertical", "vertical force", "#2171b5"),
+    ("horizontal", "horizontal force", "#ec7014"),
+    ("point", "centre of pressure and free moment", "#238b45"),
+)
+
+
+def plot_moment_error_parts(
+    columns: Sequence[tuple[str, object, np.ndarray]], path: str | Path
+) -> Path:
+    """The parts of tuned contacts' joint-moment errors over a foot's stance, one column
+    per (trial, foot), one row per joint (hip, knee, ankle), against the time from the
+    stance's first sample (its heel strike).
+
+    Args:
+        columns: ``(title, decomposition, stance)`` per column: the title names the trial
+            and the foot (``"Winter, right"``; the foot is read from its last word), a
+            [`MomentErrorDecomposition`][humanbody.tuning.moment_error.MomentErrorDecomposition]
+            and the boolean mask of the samples to show (one stance, from its heel strike).
+        path: The PNG file to write.
+
+    Returns:
+        The path written.
+    """
+    if not columns:
+        raise InputError("plot_moment_error_parts needs at least one column")
+    figure, axes = _figure(3, len(columns), (3.0 * len(columns) + 0.8, 7.0))
+    for c, (title, parts, stance) in enumerate(columns):
+        side = title.split()[-1]
+        mask = np.asarray(stance, dtype=bool)
+        time_s = parts.time_s[mask] - parts.time_s[mask][0]
+        for r, joint in enumerate(("hip", "knee", "ankle")):
+            axis, name = axes[r, c], f"{side}_{joint}"
+            scale = 1.0 / parts.body_mass_kg
+            axis.axhline(0.0, color="#969696", lw=0.6)
+            total = parts.total_Nm[name][mask] * scale
+            axis.plot(time_s, total, color="k", lw=1.8, label="total error")
+            for part, label, colour in _PART_STYLES:
+                values = parts.parts_Nm[part][name][mask] * scale
+                axis.plot(time_s, values, color=colour, lw=1.1, label=label)
+            if c == 0:
+                axis.set_ylabel(f"{joint} moment error [N·m/kg]")
+            if r == 0:
+                axis.set_title(title, fontsize=9)
+            if r == 2:
+                axis.set_xlabel("time from heel strike [s]")
+    _legend_below(figure, axes[0, 0], n_columns=4)
     return _save(figure, path)

@@ -106,7 +106,7 @@ def write_text_atomic(path: str | os.PathLike[str], text: str, *, overwrite: boo
     Raises:
         InputError: As for `staged_file`.
 
-    Example:
+    Examples:
         >>> import tempfile, pathlib
         >>> path = pathlib.Path(tempfile.mkdtemp()) / "note.txt"
         >>> write_text_atomic(path, "hello").read_text()
@@ -166,7 +166,7 @@ def staged_folder(
         InputError: As for `check_folder_target`, or a write failed: one line naming
             the path (as it would be in ``out``) and the system's reason.
 
-    Example:
+    Examples:
         The folder appears complete or not at all:
 
         >>> import tempfile, pathlib

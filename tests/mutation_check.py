@@ -26,7 +26,7 @@ COPIED = ("humanbody", "tests", "examples", "urdf", "pyproject.toml")
 MUTATIONS = (
     (
         "left leg's accelerations not shifted by half a stride",
-        "humanbody/trajectory.py",
+        "humanbody/io/winter.py",
         'alpha[f"left_{part}"] = shift_half_stride(alpha[f"right_{part}"])',
         'alpha[f"left_{part}"] = alpha[f"right_{part}"].copy()',
         ("tests/test_trajectory.py",),
@@ -61,22 +61,22 @@ MUTATIONS = (
     ),
     (
         "root velocity not rotated into the pelvis frame",
-        "humanbody/trajectory.py",
-        "v[:, 0] = cos * origin_v[:, 0] + sin * origin_v[:, 1]\n"
-        "    v[:, 1] = -sin * origin_v[:, 0] + cos * origin_v[:, 1]",
-        "v[:, 0] = origin_v[:, 0]\n    v[:, 1] = origin_v[:, 1]",
+        "humanbody/trial/trajectory.py",
+        "            cos * velocity[:, 0] + sin * velocity[:, 1],\n"
+        "            -sin * velocity[:, 0] + cos * velocity[:, 1],",
+        "            velocity[:, 0],\n            velocity[:, 1],",
         ("tests/test_trajectory.py",),
     ),
     (
         "Dumas' imaginary radius: sign dropped",
-        "humanbody/anthropometry.py",
+        "humanbody/model/anthropometry.py",
         "return -(float(text[:-1]) ** 2)",
         "return float(text[:-1]) ** 2",
         ("tests/test_anthropometry.py", "tests/test_model.py"),
     ),
     (
         "root residual rotated to the world by the transpose",
-        "humanbody/inverse.py",
+        "humanbody/dynamics/stride_kinematics.py",
         "[cos * tau_root[:, 0] - sin * tau_root[:, 1],"
         " sin * tau_root[:, 0] + cos * tau_root[:, 1]]",
         "[cos * tau_root[:, 0] + sin * tau_root[:, 1],"
@@ -92,14 +92,14 @@ MUTATIONS = (
     ),
     (
         "load_model does not check the URDF inertials",
-        "humanbody/model.py",
+        "humanbody/model/load.py",
         "    check_urdf_inertials(text)\n",
         "",
         ("tests/test_model.py",),
     ),
     (
         "Subject's plausibility (BMI) not checked",
-        "humanbody/anthropometry.py",
+        "humanbody/model/anthropometry.py",
         "        if self.check_plausible:\n            _check_plausible_body(",
         "        if False:\n            _check_plausible_body(",
         ("tests/test_anthropometry.py",),

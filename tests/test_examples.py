@@ -88,6 +88,20 @@ def check_opensim_trial(out: str, folder: Path) -> None:
     assert difference < 1e-9  # the trial from arrays gives the same moments
 
 
+def check_moment_error(out: str, folder: Path) -> None:
+    for title in ("Winter, right", "subject01, right", "subject01, left"):
+        for joint in ("hip", "knee", "ankle"):
+            pattern = (
+                rf"{title}\s+{joint}\s+total NUMBER vertical NUMBER horizontal NUMBER"
+                r" point NUMBER"
+            )
+            total, *parts = numbers(pattern, out)
+            # An RMS of a sum is at most the sum of the parts' RMS; each part is an error
+            # a tuned contact makes, well above rounding (0.05-0.7 N·m/kg measured).
+            assert 0.0 < total <= sum(parts) + 1e-3, (title, joint, total, parts)
+    assert (folder / "moment_error_parts.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
 CHECKS = {
     "01_build_model.py": check_build_model,
     "02_winter_stride.py": check_winter_stride,
@@ -95,6 +109,7 @@ CHECKS = {
     "04_underactuated_single_support.py": check_underactuated,
     "05_replay.py": check_replay,
     "06_opensim_trial.py": check_opensim_trial,
+    "07_moment_error.py": check_moment_error,
 }
 
 

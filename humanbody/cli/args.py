@@ -4,7 +4,7 @@ A value out of range is refused by argparse before any work starts, with a messa
 names the range and why it is there (exit code 2). Building a parser imports nothing
 numerical (``humanbody --help`` stays fast).
 
-Example:
+Examples:
     >>> parse = bounded_int(1, 50, "each start is a full search")
     >>> parse("3")
     3

@@ -1,7 +1,7 @@
 """What ``humanbody inverse`` and ``tune`` share around their stage: the output files checked
 before any work, and the document printed (one JSON object, or a table).
 
-Example:
+Examples:
     >>> print_document({"metrics": {"hip_moment_r": 0.99123}}, False, {"metrics": "metrics"})
     metrics
       hip_moment_r                       0.99123

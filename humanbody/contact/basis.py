@@ -7,7 +7,7 @@ gives those regressors along a sampled trajectory, for the variable-projection f
 [`tuning`][humanbody.tuning.fit]; ``tests/test_contact.py`` checks that they reproduce
 [`compute_contact_forces`][humanbody.contact.forces.compute_contact_forces].
 
-Example:
+Examples:
     >>> import numpy as np
     >>> from humanbody.contact.params import ContactParams
     >>> depth = np.array([[[0.0, 0.01]], [[0.0, -0.01]]])  # one point, above then 1 cm deep

@@ -9,7 +9,7 @@ simulation, with the anchors kept in a [`ContactState`][humanbody.contact.forces
 Both are compiled loops over the one statement
 ([`compute_point_force`][humanbody.contact.law.compute_point_force]).
 
-Example:
+Examples:
     >>> import numpy as np
     >>> from humanbody.contact.params import ContactParams
     >>> params = ContactParams(3e4, 5e4, 300.0, 700.0)
@@ -178,7 +178,7 @@ def step_contact_forces(
     Returns:
         Force [F_x, F_y] of the ground on each point in [N], shape (n_points, 2).
 
-    Example:
+    Examples:
         >>> state = ContactState.initial(1)
         >>> params = ContactParams(3e4, 5e4, 300.0, 700.0)
         >>> round(float(step_contact_forces([[0.0, -0.01]], [[0.0, 0.0]], params, state)[0, 1]), 6)

@@ -5,7 +5,7 @@ turns the contact law's point forces (or any world forces at world points) into 
 list that ``pin.rnea`` and ``pin.aba`` take: one wrench per joint in that joint's LOCAL frame.
 ``tests/test_contact.py`` checks it against the Jacobian transpose Jᵀf.
 
-Example:
+Examples:
     >>> import numpy as np, pinocchio as pin
     >>> model = pin.buildSampleModelManipulator()
     >>> data = model.createData()

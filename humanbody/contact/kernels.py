@@ -23,7 +23,7 @@ while the statement's source has the hash recorded here
 (``_LAW_SHA256``, kept current by
 ``tests/test_kernels.py``), and compiled afresh otherwise.
 
-Example:
+Examples:
     >>> import numpy as np
     >>> from humanbody.contact.params import ContactParams
     >>> law = law_constants(ContactParams(3e4, 5e4, 300.0, 700.0))

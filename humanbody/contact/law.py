@@ -111,7 +111,7 @@ def compute_point_force(
         (F_x [N], F_y [N], anchor x₀ [m] (0 out of contact), in contact, unloaded (the raw
         F_y < 0), slipping (friction limited F_x)) for this step.
 
-    Example:
+    Examples:
         A point 1 cm deep, at rest, 2 mm ahead of its anchor:
 
         >>> law = (3e4, 5e4, 300.0, 700.0, 0.0, True, False, 0.0, 1.0, 0.01)

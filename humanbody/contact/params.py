@@ -9,7 +9,7 @@ is beside it and in the error message).
 serialisation of the constants: the ``"params"`` object of ``humanbody inverse --json`` and of
 ``tune --json``, read back by ``humanbody inverse --params``.
 
-Example:
+Examples:
     >>> p = ContactParams(3e4, 2e4, 200.0, 100.0, friction_coefficient=0.25)
     >>> p.to_dict()["K_y_N_per_m"], ContactParams.from_dict(p.to_dict()) == p
     (20000.0, True)
@@ -144,7 +144,7 @@ class ContactParams:
         reference_depth_m: Reference depth δ₀ of the power law in [m], 1e-4 to 0.1; it only
             sets the scale of K_y and has no effect when ``vertical_exponent`` is 1.
 
-    Example:
+    Examples:
         >>> ContactParams(5e4, 5e4, 300.0, 300.0).friction_coefficient is None
         True
         >>> ContactParams(5e4, 1e12, 300.0, 300.0)
@@ -191,7 +191,7 @@ class ContactParams:
         every field in order, except ``clamp_adhesion``, written only when it is not the
         default ``True``.
 
-        Example:
+        Examples:
             >>> tuple(ContactParams(3e4, 2e4, 200.0, 100.0).to_dict())[4:]
             ('ground_height_m', 'friction_coefficient', 'vertical_exponent', 'reference_depth_m')
         """
@@ -233,7 +233,7 @@ class ContactParams:
             InputError: A key is missing or unknown (the message suggests the nearest valid
                 one), or a value is not valid (the message names the key).
 
-        Example:
+        Examples:
             >>> ContactParams.from_dict({"K_x_N_per_m": 3e4, "K_y_N_per_M": 2e4})
             Traceback (most recent call last):
             ...

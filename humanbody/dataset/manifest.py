@@ -17,7 +17,7 @@ Winter's subject is measured) the Dumas table and the stature
 folder as manifest: every ``*.xml`` under it that is an InverseDynamicsTool setup, the id
 its relative path without ``.xml``.
 
-Example:
+Examples:
     >>> specs = manifest_specs([{"trial": "w", "setup": "winter", "body_mass_kg": "70"}])
     >>> specs[0].trial, specs[0].setup, dict(specs[0].subject)
     ('w', 'winter', {'body_mass_kg': 70.0})

@@ -20,7 +20,7 @@ with ``status: error``. A trial is complete when its ``trial.json`` records the 
 The ``simulate`` step runs ``humanbody simulate --opensim-setup`` as it is, so it takes the
 row's ``bsip`` alone.
 
-Example:
+Examples:
     >>> check_steps("tune, inverse")
     ('inverse', 'tune')
 """

@@ -45,7 +45,7 @@ callable is called once per rollout and step (correct, slow). Per-rollout torque
 integrator is semi-implicit Euler only. The contact law must be the paper's linear one
 (``vertical_exponent`` 1).
 
-Example:
+Examples:
     >>> import numpy as np
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject

@@ -24,7 +24,7 @@ the spatial one, where a point's z is ignored and the ground pushes along Y and 
 only. [`compute_contact_fext`][humanbody.dynamics.contact_step.compute_contact_fext] is one
 such step from Python.
 
-Example:
+Examples:
     >>> import numpy as np
     >>> from humanbody.contact.params import ContactParams
     >>> from humanbody.model.load import load_model

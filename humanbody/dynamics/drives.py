@@ -9,7 +9,7 @@ actuation ``f(t_s, q, v) -> τ`` ([`ConstantTorque`][humanbody.dynamics.drives.C
 callable) or a [`JointDrive`][humanbody.dynamics.drives.JointDrive] with both. One-DoF joints
 only: the floating root is never actuated.
 
-Example:
+Examples:
     >>> drive = JointDrive(PassiveJoint(220.0, 4.0, -0.21), StepTorque((0.0, 0.2), (15.0, -10.0)))
     >>> round(drive.passive.torque_Nm(0.0, 1.0), 3), drive.actuation(0.3, None, None)
     (-50.2, -10.0)

@@ -30,7 +30,7 @@ per step, when the dynamics are evaluated at the step's start (q, v): RK4 evalua
 later stages on copies of the contact state, so a trial stage below the ground never creates or
 moves an anchor.
 
-Example:
+Examples:
     >>> import numpy as np
     >>> from humanbody.model.load import load_model
     >>> from humanbody.model.subjects import winter_subject

@@ -20,7 +20,7 @@ together), raises [`SimulationError`][humanbody.exceptions.SimulationError] nami
 the offending coordinate and a step size that would likely be stable (`_step_hint`, from the
 stiffest mode of the linearised contact and springs); a simulation never returns NaN.
 
-Example:
+Examples:
     >>> round(_stable_step_s(omega2=1e6, rate=0.0), 6)  # h < 2/ω for an undamped spring
     0.002
 """

@@ -7,7 +7,7 @@
 axis. Both share their sampled fields (time, state, accelerations, torques, contact forces),
 their checks (shapes agree, arrays read-only) and the per-foot sums of the contact forces.
 
-Example:
+Examples:
     >>> import numpy as np
     >>> zeros = np.zeros((3, 2))
     >>> result = SimulationResult(

@@ -497,7 +497,7 @@ def write_storage(
             exists and ``overwrite`` is false, or is a folder; the file cannot be written
             (the message names the path and the system's reason).
 
-    Example:
+    Examples:
         A written table reads back with the same labels and values:
 
         >>> import tempfile, pathlib

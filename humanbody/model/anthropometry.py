@@ -566,7 +566,7 @@ def compute_body_segments(subject: Subject, upper_body: bool = True) -> BodySegm
     Returns:
         The bodies, the lumped mass and the hip joint centre in the pelvis SCS.
 
-    Example:
+    Examples:
         The segments carry the subject's whole mass (the upper body lumped on the pelvis):
 
         >>> segments = compute_body_segments(Subject("male", body_mass_kg=75.0, height_m=1.77))

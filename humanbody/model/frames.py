@@ -177,7 +177,7 @@ def solve_wahba(vectors_a: object, vectors_b: object, weights: object = None) ->
             non-collinear vectors (second singular value of B at most
             [`RANK_TOLERANCE`][humanbody.model.frames.RANK_TOLERANCE] times the first).
 
-    Example:
+    Examples:
         A known rotation is recovered from the vectors it rotates:
 
         >>> import numpy as np
@@ -262,7 +262,7 @@ def build_segment_frame(
         InputError: On non-finite input, not exactly one hint, coincident joint centres, or a
             hint (nearly) parallel to Y.
 
-    Example:
+    Examples:
         A thigh from the hip centre down to the knee centre, Z to the right:
 
         >>> hip_m, knee_m = [0.0, 0.9, 0.0], [0.0, 0.5, 0.0]

@@ -303,7 +303,7 @@ def load_model(
             needs, or has a link inertial that is no rigid body
             ([`check_urdf_inertials`][humanbody.model.load.check_urdf_inertials]).
 
-    Example:
+    Examples:
         Winter's subject on a planar root (x, y, pitch) with hips, knees and ankles:
 
         >>> from humanbody.model.subjects import winter_subject

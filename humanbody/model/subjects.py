@@ -56,7 +56,7 @@ def winter_subject(bsip: str = "dumas2007") -> Subject:
         bsip: ``"dumas2007"`` (default) or ``"winter1990"`` for Winter's own leg segment
             parameters (see [`Subject`][humanbody.model.anthropometry.Subject]).
 
-    Example:
+    Examples:
         >>> subject = winter_subject()
         >>> subject.sex, subject.body_mass_kg, subject.height_m
         ('female', 56.7, 1.56)

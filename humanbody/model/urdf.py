@@ -187,7 +187,7 @@ def build_urdf(
     Returns:
         The URDF XML; the same inputs give the same bytes.
 
-    Example:
+    Examples:
         The text names the subject's links; Pinocchio and yourdfpy read it:
 
         >>> from humanbody.model.subjects import winter_subject

@@ -5,7 +5,7 @@ its ``"params"`` object and read back from a ``tune --json`` file.
 these functions, so that a stage run from Python, from the command line or in a batch
 writes the same bytes.
 
-Example:
+Examples:
     >>> round_document({"r": 0.123456789, "n": 3, "pair": (1.0, float("nan"))})
     {'r': 0.123457, 'n': 3, 'pair': [1.0, None]}
 """
@@ -101,7 +101,7 @@ def contact_params_document(contact: ContactParams, sole_offsets_m: np.ndarray) 
         contact: The [`ContactParams`][humanbody.contact.params.ContactParams].
         sole_offsets_m: The (4, 2) sole offsets [m].
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> from humanbody.contact.params import ContactParams
         >>> contact = ContactParams(5e4, 5e4, 300.0, 300.0)

@@ -17,7 +17,7 @@ The per-frame table is [`write_inverse_csv`][humanbody.io.tables.write_inverse_c
 ``run.result``; the figures
 [`write_inverse_plots`][humanbody.pipeline.inverse.write_inverse_plots].
 
-Example:
+Examples:
     >>> InverseOptions(params_path="tune.json", moment_weight=0.1)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...

@@ -2,7 +2,7 @@
 progress bar (tqdm); in a log file only the step lines appear, no carriage-return updates.
 Without a stream nothing is shown.
 
-Example:
+Examples:
     >>> import io
     >>> stream = io.StringIO()
     >>> progress = StepProgress(stream, n_steps=2)

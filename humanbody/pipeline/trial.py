@@ -285,7 +285,7 @@ def scale_contact_to_body_weight(
     """Contact constants for another body weight: stiffnesses and dampings scaled by the
     ratio of masses (the same sinking under the same share of body weight).
 
-    Example:
+    Examples:
         >>> scaled = scale_contact_to_body_weight(ContactParams(5e4, 4e4, 300.0, 200.0), 50, 75)
         >>> scaled.K_x_N_per_m, scaled.D_y_Ns_per_m
         (75000.0, 300.0)

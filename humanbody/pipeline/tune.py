@@ -10,7 +10,7 @@ JSON object that ``humanbody tune --json`` prints. Winter's stride by default
 test of Winter's contact on it). [`StageOptions`][humanbody.pipeline.tune.StageOptions] holds
 what the inverse stage ([`humanbody.pipeline.inverse`][humanbody.pipeline.inverse]) shares.
 
-Example:
+Examples:
     >>> options = TuneOptions(vertical_exponent=0.6, n_starts=1)
     >>> options.fit_options()["vertical_exponent"], options.fit_options()["n_starts"]
     (0.6, 1)

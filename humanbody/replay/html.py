@@ -84,7 +84,7 @@ def build_static_visualizer() -> meshcat.Visualizer:
     """A ``meshcat.Visualizer`` that draws into a scene held in this process, with no server:
     its ``static_html()`` is the self-contained page of everything drawn.
 
-    Example:
+    Examples:
         >>> vis = build_static_visualizer()
         >>> vis["box"].set_object(__import__("meshcat").geometry.Box([1.0, 1.0, 1.0]))
         >>> "<html" in vis.static_html()
@@ -162,7 +162,7 @@ def write_replay_html(
             and ``overwrite`` is false; or the trajectory is invalid.
         ReplayError: The file cannot be written.
 
-    Example:
+    Examples:
         >>> import tempfile
         >>> from pathlib import Path
         >>> import numpy as np

@@ -131,7 +131,7 @@ def link_ellipsoid(body_model: BodyModel, link: str) -> Ellipsoid:
     Raises:
         ModelError: The link is not in the model or has no mass.
 
-    Example:
+    Examples:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> thigh = link_ellipsoid(load_model(winter_subject()), "right_thigh")
@@ -291,7 +291,7 @@ def build_scene(
         InputError: A bad argument.
         MissingDependencyError: ``look="human"`` without example-robot-data's meshes.
 
-    Example:
+    Examples:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> from humanbody.replay.html import build_static_visualizer
@@ -339,7 +339,7 @@ def compute_ground_range_m(body_model: BodyModel, trajectory: object) -> tuple[f
     each way, which keeps the slab's ends out of view (the view spans ±0.7 body heights
     times the window's aspect ratio around the pelvis: 4 m is enough up to about 3:1).
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
@@ -396,7 +396,7 @@ def compute_node_poses(
         arrow at its centre of pressure with its y axis along the force, as long as
         ``|F|·FORCE_SCALE_M_PER_N``.
 
-    Example:
+    Examples:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> from humanbody.replay.html import build_static_visualizer
@@ -443,7 +443,7 @@ def draw_frame(
         cop_m: Centre of pressure of each foot in the world [m], shape (2, 3).
         data: Scratch memory of the model (made if not given).
 
-    Example:
+    Examples:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> from humanbody.replay.html import build_static_visualizer
@@ -502,7 +502,7 @@ def build_animation(
     Returns:
         The animation, to pass to ``visualizer.set_animation``.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject

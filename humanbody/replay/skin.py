@@ -300,7 +300,7 @@ def body_scale(body_model: BodyModel, stature_m: float | None = None) -> float:
         InputError: ``stature_m`` is out of 0.5–2.5 m or leaves no room for the trunk
             above the model's lumbar joint.
 
-    Example:
+    Examples:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> body = load_model(winter_subject())
@@ -385,7 +385,7 @@ def human_skin(body_model: BodyModel, stature_m: float | None = None) -> tuple[S
         InputError: A bad ``stature_m``.
         ModelError: The model lacks a link or joint, or a segment has no length.
 
-    Example:
+    Examples:
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject
         >>> parts = human_skin(load_model(winter_subject()), stature_m=1.56)

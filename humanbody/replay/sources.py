@@ -56,7 +56,7 @@ def replay_from_simulation(body_model: BodyModel, simulation: object) -> ReplayT
         The motion with ``contact_force_N`` and ``cop_m`` per foot (right, left); a foot
         without contact points or without load carries zero force at its heel.
 
-    Example:
+    Examples:
         >>> from types import SimpleNamespace
         >>> import numpy as np
         >>> from humanbody.model.load import load_model

@@ -33,7 +33,7 @@ class ReplayTrajectory:
         cop_m: Optional point of application of each foot's force (centre of pressure) in
             the world frame [m], shape (n, 2, 3); required with ``contact_force_N``.
 
-    Example:
+    Examples:
         >>> import numpy as np
         >>> from humanbody.model.load import load_model
         >>> from humanbody.model.subjects import winter_subject

@@ -6,7 +6,7 @@ The paper's own error figures are not available to this project; every compariso
 with Winter's (1990) data, as in the paper's figures 2, 5 and 6 (figure 6 there uses
 Chapman 2008, which is not available: Winter's moments stand in for it).
 
-Example:
+Examples:
     >>> inverse = {"metrics_measured_grf": {"hip_moment_r": 0.99}, "metrics": {}, "params": {}}
     >>> page = build_demo_report(inverse, {"metrics": {"upright": True}})
     >>> "<td><code>hip_moment_r</code></td>" in page

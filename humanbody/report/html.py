@@ -6,7 +6,7 @@ number shown is formatted from the dictionaries the caller also writes as JSON, 
 report and the JSON cannot disagree. ``humanbody.report.demo`` and
 ``humanbody.report.trial_demo`` build the demos' sections.
 
-Example:
+Examples:
     >>> row = MetricRow("hip moment r", "hip_moment_r", 0.99612, "≥ 0.99", True)
     >>> section = ReportSection("Hip", rows=[row])
     >>> page = build_report_html("Report", "Numbers from run.json.", [section])
@@ -58,7 +58,7 @@ class ReportSection:
 def format_value(value: object) -> str:
     """The text a number is shown with: 4 significant digits, booleans as yes/no.
 
-    Example:
+    Examples:
         >>> format_value(0.123456), format_value(True), format_value(70)
         ('0.1235', 'yes', '70')
     """

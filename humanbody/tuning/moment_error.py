@@ -19,7 +19,7 @@ reactions given as measured ones, so the decomposition sees exactly what the inv
 dynamics sees. The model's point P_t is its centre of pressure on its ground line where it
 pushes (F_y > 1 N); elsewhere P_m with the couple that keeps the wrench exact.
 
-Example:
+Examples:
     >>> from humanbody.tuning.moment_error import MOMENT_ERROR_PARTS
     >>> MOMENT_ERROR_PARTS
     ('vertical', 'horizontal', 'point')
