@@ -289,12 +289,12 @@ def _params_document(options, config, contact, source, offsets, result, window, 
         },
         "contact": {
             "source": source,
-            "K_x_N_per_m": contact.K_x_N_per_m,
-            "K_y_N_per_m": contact.K_y_N_per_m,
-            "D_x_Ns_per_m": contact.D_x_Ns_per_m,
-            "D_y_Ns_per_m": contact.D_y_Ns_per_m,
-            "ground_height_m": contact.ground_height_m,
-            "friction_coefficient": contact.friction_coefficient,
+            # The simulation's law is linear: its exponent and reference depth are not shown.
+            **{
+                k: v
+                for k, v in contact.to_dict().items()
+                if k not in ("vertical_exponent", "reference_depth_m")
+            },
             "contact_sides": list(config.contact_sides),
             "sole_offsets_m": None if offsets is None else [list(map(float, r)) for r in offsets],
         },
