@@ -72,7 +72,7 @@ LAW_CONSTANTS = (
 """The law's constants in a kernel's ``law`` array: the
 [`ContactParams`][humanbody.contact.params.ContactParams] fields, ``friction`` 1 where μ is
 given (``friction_coefficient`` 0 where it is not)."""
-_LAW_SHA256 = "a8e86f768962601aa007161b98bb000710082eed206956b096a2cf5a7307d886"
+_LAW_SHA256 = "c2e1ba8df6203732bebac7b32602b79710750fe50ff08567cd9722f738ddb52f"
 """SHA-256 of the source of [`compute_point_force`][humanbody.contact.law.compute_point_force]
 the cached kernels were compiled with."""
 
