@@ -38,6 +38,7 @@ from ..dynamics.inverse import (
     FOOT_SIDES,
     JOINT_NAMES,
     InverseDynamicsResult,
+    StrideKinematics,
     compute_measured_reactions,
     compute_stride_kinematics,
     inverse_dynamics,
@@ -121,18 +122,13 @@ class _Wrench:
 
 
 def _model_wrenches(
-    body: BodyModel,
-    trajectory: Trajectory,
-    model: InverseDynamicsResult,
-    measured: Mapping[str, _Wrench],
-    flags: dict,
+    kin: StrideKinematics, model: InverseDynamicsResult, measured: Mapping[str, _Wrench]
 ) -> dict[str, _Wrench]:
     """The contact model's per-point forces as one wrench per foot: at its centre of
     pressure on its ground line where it pushes, else at the measured point with the
     couple that keeps the moment exact."""
     if model.contact_forces is None or not isinstance(model.contact, ContactParams):
         raise InputError("model must be an inverse_dynamics result of a contact model")
-    kin = compute_stride_kinematics(body, trajectory, **flags)
     local = kin.sole_points_m + model.sole_offsets_m
     per_side = model.contact_forces.force_N.shape[1] // 2
     ground_y = model.contact.ground_height_m
@@ -186,7 +182,7 @@ def compute_moment_error_parts(
     kin = compute_stride_kinematics(body, trajectory, **flags)
     force, point, couple = compute_measured_reactions(measured_reactions, kin)
     measured = {side: _Wrench(force[side], point[side], couple[side]) for side in FOOT_SIDES}
-    modelled = _model_wrenches(body, trajectory, model, measured, flags)
+    modelled = _model_wrenches(kin, model, measured)
 
     def torques(force_x: str, force_y: str, at: str) -> Mapping[str, np.ndarray]:
         pick = {"t": modelled, "m": measured}
