@@ -113,6 +113,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="step levels per joint",
     )
     parser.add_argument(
+        "--ramp-ms",
+        type=bounded_float(0.0, 500.0, "ms", "at most one level's interval"),
+        default=None,
+        help="join two step levels by a linear ramp of this duration, centred on the switch"
+        " [ms] (default: 0, steps, for single support; the stride's default, see"
+        " docs/forward.md)",
+    )
+    parser.add_argument(
         "--starts",
         type=bounded_int(1, 20, "each start is a full least-squares fit, ~10 s"),
         default=None,
@@ -165,6 +173,7 @@ def build_simulate_options(args: argparse.Namespace) -> SimulateOptions:
         plots_dir=args.plots,
         csv_path=args.csv,
         force=args.force,
+        ramp_s=None if args.ramp_ms is None else 1e-3 * args.ramp_ms,
     )
 
 

@@ -28,7 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from .._validate import one_of, positive_float
+from .._validate import nonnegative_float, one_of, positive_float
 from ..contact.params import ContactParams
 from ..dynamics.forward import INTEGRATORS
 from ..exceptions import InputError
@@ -94,6 +94,8 @@ class SimulateOptions:
         plots_dir: A folder for figures 5 and 6 (PNG), or ``None``.
         csv_path: A file for the simulated motion (per-sample table), or ``None``.
         force: Replace an existing ``csv_path``.
+        ramp_s: The ramp between two step levels [s] (``--ramp-ms``); ``None``: steps (0) for
+            single support, ``STRIDE_RAMP_S`` for the stride.
 
     Examples:
         >>> SimulateOptions(stride=True).stride, SimulateOptions().dt_s
@@ -119,6 +121,7 @@ class SimulateOptions:
     plots_dir: str | os.PathLike[str] | None = None
     csv_path: str | os.PathLike[str] | None = None
     force: bool = False
+    ramp_s: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("stride", "trunk_pd", "force"):
@@ -128,6 +131,8 @@ class SimulateOptions:
         one_of("integrator", self.integrator, INTEGRATORS)
         if self.jacobian is not None:
             one_of("jacobian", self.jacobian, JACOBIANS)
+        if self.ramp_s is not None:
+            object.__setattr__(self, "ramp_s", nonnegative_float("ramp_s", self.ramp_s, "s"))
         if self.contact is not None:
             one_of("contact", self.contact, CONTACTS)
         if self.bsip is not None:
@@ -199,16 +204,24 @@ def _check_outputs(options: SimulateOptions) -> Path | None:
 def _config(options: SimulateOptions) -> UnderactuatedConfig:
     """The configuration of the command: single support or the stride, the levels, the PD."""
     if options.stride:
+        ramp = {} if options.ramp_s is None else {"ramp_s": options.ramp_s}
         config = UnderactuatedConfig.stride(
             n_levels=options.n_levels or 16,
             trunk_pd=TrunkPD(role="stance") if options.trunk_pd else None,
+            **ramp,
         )
         if not options.trunk_pd:
             config = UnderactuatedConfig(
-                joints=config.joints, trunk_pd=None, start_pct=0.0, end_pct=100.0
+                joints=config.joints,
+                trunk_pd=None,
+                start_pct=0.0,
+                end_pct=100.0,
+                ramp_s=config.ramp_s,
             )
         return config
     changes = {}
+    if options.ramp_s is not None:
+        changes["ramp_s"] = options.ramp_s
     if options.n_levels is not None:
         changes["joints"] = {
             role: StepActuated(n_levels=options.n_levels)
@@ -306,6 +319,7 @@ def _params_document(options, config, contact, source, offsets, result, window, 
             "sole_offsets_m": None if offsets is None else [list(map(float, r)) for r in offsets],
         },
         "dt_s": options.dt_s,
+        "ramp_s": config.ramp_s,
         "integrator": options.integrator,
         "n_starts": result.n_starts,
         "jacobian": result.jacobian,

@@ -37,6 +37,7 @@ __all__ = [
     "DEFAULT_DT_S",
     "ROLES",
     "SIDES",
+    "STRIDE_RAMP_S",
     "STRIDE_ROLES",
     "PassiveElastic",
     "StepActuated",
@@ -51,6 +52,9 @@ DEFAULT_DT_S = 4e-4
 """The integration step [s] of ``humanbody simulate`` (``pipeline.simulate.SimulateOptions``):
 the largest step at which the benchmark's drop with the nominal contact neither chatters nor
 diverges under semi-implicit Euler (``benchmarks/stable_dt.py``; 0.5 ms chatters there)."""
+STRIDE_RAMP_S = 0.0
+"""The ramp between two step levels of ``UnderactuatedConfig.stride()`` [s] (its measured
+sweep: ``docs/forward.md``, the whole stride)."""
 _JOINTS = ("hip", "knee", "ankle")
 ROLES = tuple(f"{leg}_{j}" for leg in ("stance", "swing") for j in _JOINTS)
 """Joint roles of single support, named by the leg's phase (``stance_hip`` … ``swing_ankle``)."""
@@ -201,6 +205,9 @@ class UnderactuatedConfig:
         end_pct: End of the interval [% of the cycle].
         contact_sides: Feet with ground contact; default the stance foot (single support) or
             both feet (a stride config).
+        ramp_s: Duration of the linear ramp, centred on each switch, between two step levels
+            [s], >= 0 and at most a level's interval; 0 (the default, the paper's model):
+            steps ([`RampedStepTorque`][humanbody.underactuated.drives.RampedStepTorque]).
 
     Examples:
         >>> UnderactuatedConfig().contact_sides
@@ -217,9 +224,11 @@ class UnderactuatedConfig:
     start_pct: float = ROSE_GAMBLE_PHASES.opposite_toe_off_pct
     end_pct: float = ROSE_GAMBLE_PHASES.opposite_heel_contact_pct
     contact_sides: tuple[str, ...] | None = None
+    ramp_s: float = 0.0
 
     def __post_init__(self) -> None:
         self._check_joints()
+        object.__setattr__(self, "ramp_s", nonnegative_float("ramp_s", self.ramp_s, "s"))
         if self.trunk_pd is not None and not isinstance(self.trunk_pd, TrunkPD):
             raise InputError(f"trunk_pd must be a TrunkPD or None, got {self.trunk_pd!r}")
         one_of("stance_side", self.stance_side, SIDES)
@@ -295,10 +304,16 @@ class UnderactuatedConfig:
         return cls(trunk_pd=None, **changes)
 
     @classmethod
-    def stride(cls, n_levels: int = 16, trunk_pd: TrunkPD | None = None) -> UnderactuatedConfig:
+    def stride(
+        cls,
+        n_levels: int = 16,
+        trunk_pd: TrunkPD | None = None,
+        ramp_s: float = STRIDE_RAMP_S,
+    ) -> UnderactuatedConfig:
         """Every joint step-actuated over the whole stride, knees and ankles with a parallel
         spring-damper (without it an unloaded foot under a push-off torque spins), both feet
-        in contact, the trunk PD on the stance hip(s) (beyond the paper)."""
+        in contact, the trunk PD on the stance hip(s), the levels joined by ramps of
+        ``ramp_s`` [s] (beyond the paper)."""
         spring = PassiveElastic()
         return cls(
             joints={
@@ -308,6 +323,7 @@ class UnderactuatedConfig:
             trunk_pd=trunk_pd or TrunkPD(role="stance"),
             start_pct=0.0,
             end_pct=100.0,
+            ramp_s=ramp_s,
         )
 
 

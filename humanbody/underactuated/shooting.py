@@ -350,6 +350,7 @@ class ShootingProblem:
             self.pd_hips,
             self.pitch_table,
             self.rate_table,
+            self.config.ramp_s,
         )
 
     def simulate(self, params: UnderactuatedParams, steps: int | None = None) -> SimulationResult:
@@ -461,6 +462,7 @@ class ShootingProblem:
             self.pd_hips,
             self.pitch_table,
             self.rate_table,
+            self.config.ramp_s,
         )
         result = simulate_batch(
             self.sim_body,
@@ -510,6 +512,7 @@ class ShootingProblem:
             self.rate_table,
             self.dt_s,
             steps,
+            self.config.ramp_s,
         )
         try:
             run = simulate_sensitivity(
