@@ -138,7 +138,7 @@ def test_the_exact_level_derivative_matches_central_differences(seed):
             columns = []
             for sign in (1.0, -1.0):
                 changed = dict(params.levels_Nm)
-                changed[role] = tuple(levels[:i] + [levels[i] + sign * h] + levels[i + 1 :])
+                changed[role] = tuple([*levels[:i], levels[i] + sign * h, *levels[i + 1 :]])
                 moved = UnderactuatedParams(params.switch_times_s, changed, params.passive)
                 columns.append(_three_forms(moved, ramp_s)[2](t, q, v)[0].copy())
             fd = (columns[0] - columns[1]) / (2.0 * h)

@@ -33,9 +33,9 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from .. import _jit
+from .._validate import nonnegative_float
 from ..dynamics.drives import StepTorque
 from ..dynamics.forward import JointDrive
-from .._validate import nonnegative_float
 from ..exceptions import InputError
 from .config import SIDES, TrunkPD, UnderactuatedParams
 
