@@ -107,7 +107,12 @@ def test_ramp_zero_is_the_step_bit_for_bit(seed):
     rng = np.random.default_rng(seed)
     params = _params(rng)
     drives, batch, exact, _ = _three_forms(params, 0.0)
-    times = [*_half_step_times(rng, params, 0.0), *rng.uniform(-0.05, 0.5, 40).tolist()]
+    switches = [s for times in params.switch_times_s.values() for s in times]
+    times = [
+        *_half_step_times(rng, params, 0.0),
+        *rng.uniform(-0.05, 0.5, 40).tolist(),
+        *switches,  # at a switch the step already holds the new level
+    ]
     q, v = _state(rng)
     for role, iv in zip(ROLES, IV, strict=True):
         step = StepTorque(params.switch_times_s[role], params.levels_Nm[role])
