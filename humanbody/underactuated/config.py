@@ -52,7 +52,7 @@ DEFAULT_DT_S = 4e-4
 """The integration step [s] of ``humanbody simulate`` (``pipeline.simulate.SimulateOptions``):
 the largest step at which the benchmark's drop with the nominal contact neither chatters nor
 diverges under semi-implicit Euler (``benchmarks/stable_dt.py``; 0.5 ms chatters there)."""
-STRIDE_RAMP_S = 0.0
+STRIDE_RAMP_S = 0.03
 """The ramp between two step levels of ``UnderactuatedConfig.stride()`` [s] (its measured
 sweep: ``docs/forward.md``, the whole stride)."""
 _JOINTS = ("hip", "knee", "ankle")
