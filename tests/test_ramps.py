@@ -217,3 +217,56 @@ def test_the_ramp_flag_reaches_the_options_in_seconds():
     assert cli_simulate.build_simulate_options(parser.parse_args([])).ramp_s is None
     with pytest.raises(SystemExit):
         parser.parse_args(["--ramp-ms", "-5"])
+
+
+# --- through the shooting problem ------------------------------------------------------------
+
+
+def test_a_ramped_fits_three_rollouts_agree_and_its_jacobian_is_the_differences():
+    """Single support with 4 levels (105 ms apart) and 40 ms ramps, the tuned contact of
+    Winter's walk (K only: its forces are continuous in the state): the per-joint rollout,
+    the batch's and the sensitivity rollout give the same residuals, and the exact Jacobian
+    is the central differences'."""
+    from humanbody.contact.params import ContactParams
+    from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+    from humanbody.model.load import load_model
+    from humanbody.model.subjects import winter_subject
+    from humanbody.underactuated import ShootingProblem, StepActuated, nominal_contact
+    from humanbody.underactuated.fit import _initial_params
+
+    body = load_model(winter_subject())
+    stride, trial = winter_stride_trajectory(body), load_winter_trial(body)
+    joints = {
+        r: (StepActuated(n_levels=4) if isinstance(s, StepActuated) else s)
+        for r, s in UnderactuatedConfig().joints.items()
+    }
+    config = UnderactuatedConfig(joints=joints, ramp_s=0.04)
+    ground = nominal_contact(body, stride, trial=trial).ground_height_m
+    contact = ContactParams(2242.0, 19880.0, 0.0, 0.0, ground_height_m=ground)
+    problem = ShootingProblem(body, stride, config, contact, trial)
+    x = problem.vector_from(_initial_params(problem)) / problem.scale
+    for j, (_, kind, _) in enumerate(problem.slots):
+        if kind == "damping":
+            x[j] = max(x[j], 0.5)  # inside its bounds: the clamp at 0 would halve a difference
+    residual, jac = problem.residual_jacobian(x)
+    stepped = ShootingProblem(body, stride, UnderactuatedConfig(joints=joints), contact, trial)
+    # The ramps act: the same parameters with steps roll out elsewhere (by ~1e-3 rad).
+    assert np.abs(stepped.residual(x) - residual).max() > 1e-4
+    # The same rollouts to rounding (contact as Jᵀf instead of fext): ~1e-12 rad.
+    np.testing.assert_allclose(residual, problem.residual(x), rtol=0.0, atol=1e-10)
+    np.testing.assert_allclose(
+        problem.residuals_batch([x])[0], problem.residual(x), rtol=0.0, atol=1e-10
+    )
+    eps = 1e-4  # scaled units: 1 mN·m of a level, 10 mN·m/rad of a stiffness, 10 µrad
+    numeric = np.column_stack(
+        [
+            (problem.residual(x + eps * e) - problem.residual(x - eps * e)) / (2 * eps)
+            for e in np.eye(x.size)
+        ]
+    )
+    # Truncation ~eps²·|r‴| ≈ 1e-8 per unit, rounding ≈ 1e-12: 1e-4 of each column's largest
+    # entry, the tolerance of the step-torque test of the exact Jacobian (test_sensitivity).
+    scale = np.abs(numeric).max(axis=0)
+    assert np.all(scale > 0.0)
+    error = np.abs(jac - numeric).max(axis=0) / scale
+    assert np.all(error <= 1e-4), [(problem.slots[j], error[j]) for j in np.argsort(error)[-3:]]
