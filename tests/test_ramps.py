@@ -270,3 +270,18 @@ def test_a_ramped_fits_three_rollouts_agree_and_its_jacobian_is_the_differences(
     assert np.all(scale > 0.0)
     error = np.abs(jac - numeric).max(axis=0) / scale
     assert np.all(error <= 1e-4), [(problem.slots[j], error[j]) for j in np.argsort(error)[-3:]]
+
+
+def test_the_json_reports_the_ramp_and_a_too_long_one_is_a_one_line_error(capsys):
+    import json
+
+    code = cli_simulate.main(
+        ["--json", "--starts", "1", "--max-iterations", "1", "--levels", "4", "--ramp-ms", "20"]
+    )
+    assert code == 0
+    assert json.loads(capsys.readouterr().out)["params"]["ramp_s"] == pytest.approx(0.02)
+    # 4 levels over single support's 0.42 s: 105 ms apart, so a 300 ms ramp cannot fit.
+    code = cli_simulate.main(["--levels", "4", "--max-iterations", "1", "--ramp-ms", "300"])
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1
+    assert "ramp_s" in err and "0.3 s" in err and "shortest interval" in err
