@@ -104,6 +104,34 @@ MUTATIONS = (
         "        if False:\n            _check_plausible_body(",
         ("tests/test_anthropometry.py",),
     ),
+    (
+        "a ramp's level derivatives swapped (drives)",
+        "humanbody/underactuated/drives.py",
+        "d_dp[level_iv[j], level_columns[j, i]] = 1.0 - w",
+        "d_dp[level_iv[j], level_columns[j, i]] = w",
+        ("tests/test_ramps.py",),
+    ),
+    (
+        "the batch's torques ignore the ramp",
+        "humanbody/underactuated/drives.py",
+        "actuation = (1.0 - w) * levels[:, i] + w * levels[:, i + 1]",
+        "actuation = levels[:, i]",
+        ("tests/test_ramps.py",),
+    ),
+    (
+        "a ramped step torque jumps at the ramp's middle",
+        "humanbody/underactuated/drives.py",
+        "return (1.0 - w) * self.levels_Nm[i] + w * self.levels_Nm[i + 1]",
+        "return self.levels_Nm[i + (w >= 0.5)]",
+        ("tests/test_ramps.py",),
+    ),
+    (
+        "ramp 0 built as a ramped step torque",
+        "humanbody/underactuated/drives.py",
+        "if check_ramp(ramp_s, times, role) > 0.0:",
+        "if check_ramp(ramp_s, times, role) >= 0.0:",
+        ("tests/test_ramps.py",),
+    ),
 )
 
 
