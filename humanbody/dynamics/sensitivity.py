@@ -128,6 +128,10 @@ class SensitivityResult:
         dv_dp: dv/dθ, (n, nv, p).
         steps: Integration steps.
         wall_s: Wall time of the loop [s].
+        contact_force_N: The ground's total force on all contact points at each step, world
+            (x, y) [N], (n, 2): the one ``simulate`` records there (from (q, v) and the
+            previous step's anchors); zeros without contact.
+        dforce_dp: Its derivative d(contact_force_N)/dθ, (n, 2, p).
     """
 
     time_s: np.ndarray
@@ -137,6 +141,8 @@ class SensitivityResult:
     dv_dp: np.ndarray
     steps: int
     wall_s: float
+    contact_force_N: np.ndarray | None = None
+    dforce_dp: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = self.time_s.shape[0]
@@ -144,6 +150,16 @@ class SensitivityResult:
             raise InputError("SensitivityResult arrays must all have one row per step")
         if self.dq_dp.shape != self.dv_dp.shape:
             raise InputError(f"dq_dp {self.dq_dp.shape} and dv_dp {self.dv_dp.shape} differ")
+        if self.contact_force_N is not None and (
+            self.contact_force_N.shape != (n, 2)
+            or self.dforce_dp is None
+            or self.dforce_dp.shape != (n, 2, self.dq_dp.shape[2])
+        ):
+            raise InputError(
+                "contact_force_N must be (n, 2) with dforce_dp (n, 2, p), got"
+                f" {self.contact_force_N.shape} and"
+                f" {None if self.dforce_dp is None else self.dforce_dp.shape}"
+            )
 
 
 class _Stepper:
@@ -187,6 +203,11 @@ class _Stepper:
         self.a_x = np.zeros((2 * nv + self.n_points, 2 * nv + self.n_points))
         self.b: np.ndarray | None = None
         self.n_params: int | None = None
+        # The step's recorded force (its first evaluation's) and dF/dX, written by `evaluate`
+        # while ``capture`` is set.
+        self.capture = False
+        self.force_N = np.zeros(2)
+        self.dforce_dstate = np.zeros((2, 2 * nv + self.n_points))
 
     def evaluate(self, t_s, q, v, anchors, in_contact, torques):
         """One dynamics evaluation with its parts' derivatives: the drives' torques, the
@@ -207,13 +228,34 @@ class _Stepper:
                 in_contact, self.forces, self.dtau_dq, self.dtau_dv, self.dtau_danchor,
                 self.danchor_dstate, self.danchor_danchor, self.chain, self.jac,
             )  # fmt: skip
+        if self.capture and self.kernel is not None:
+            self._record_force(q)
+        self.capture = False
         da_dq, da_dv, minv = pin.computeABADerivatives(self.model, self.data, q, v, total)
         return da_dq, da_dv, minv, tq, tv, tp
+
+    def _record_force(self, q) -> None:
+        """The ground's total world force F = Σ fᵢ and dF/dX from the contact pass.
+
+        The root's translational rows of τ_c are Rᵀ·F (R the root's rotation, ``q[2:4]`` =
+        (cos, sin)), so F = R·τ_c[root] and dF/dX = R·dτ_c[root]/dX, plus (dR/dδθ)·Rᵀ·F =
+        (−F_y, F_x) in the root rotation's column."""
+        nv, r = self.model.nv, self.root
+        rows = slice(r, r + 2)
+        rotation = np.array([[q[2], -q[3]], [q[3], q[2]]])
+        self.force_N[:] = self.forces.sum(axis=0)
+        d = self.dforce_dstate
+        d[:, :nv] = rotation @ self.dtau_dq[rows]
+        d[:, nv : 2 * nv] = rotation @ self.dtau_dv[rows]
+        d[:, 2 * nv :] = rotation @ self.dtau_danchor[rows, : self.n_points]
+        d[0, r + 2] -= self.force_N[1]
+        d[1, r + 2] += self.force_N[0]
 
     def step(self, t_s, q, v, anchors, in_contact, torques, q_next, v_next):
         """A and B of one step from (q, v), q⁺ and v⁺ written into ``q_next`` and ``v_next``
         ((nq,), (nv,)); ``anchors`` and ``in_contact`` updated in place. A and B are
         rewritten by the next call; ``diverged`` tells whether ‖v⁺‖ is over the bound."""
+        self.capture = True
         if self.rk4:
             return _rk4_sensitivity.rk4_step(
                 self, t_s, q, v, anchors, in_contact, torques, q_next, v_next
@@ -330,10 +372,14 @@ def simulate_sensitivity(
     qs, vs = np.empty((steps + 1, q.size)), np.empty((steps + 1, nv))
     qs[0], vs[0] = q, v
     sens = np.zeros((steps + 1, 2 * nv + stepper.n_points, n_params))
+    forces, dforce = np.zeros((steps + 1, 2)), np.zeros((steps + 1, 2, n_params))
     start = time.perf_counter()
     for k in range(steps):
         t_s = k * dt_s
         a_x, b = stepper.step(t_s, qs[k], vs[k], anchors, touching, torques, qs[k + 1], vs[k + 1])
+        if stepper.n_points:
+            forces[k] = stepper.force_N
+            np.matmul(stepper.dforce_dstate, sens[k], out=dforce[k])
         if stepper.diverged:
             hint = {
                 "names": _velocity_names(stepper.model),
@@ -343,6 +389,11 @@ def simulate_sensitivity(
             raise _divergence_error(t_s + dt_s, v, stepper.data.ddq, np.zeros_like(v), dt_s, hint)
         np.matmul(a_x, sens[k], out=sens[k + 1])
         sens[k + 1] += b
+    if stepper.n_points:  # the last record's force, as simulate's final evaluation
+        stepper.capture = True
+        stepper.evaluate(steps * dt_s, qs[-1], vs[-1], anchors, touching, torques)
+        forces[-1] = stepper.force_N
+        np.matmul(stepper.dforce_dstate, sens[-1], out=dforce[-1])
     return SensitivityResult(
         time_s=np.arange(steps + 1) * dt_s,
         q=qs,
@@ -351,4 +402,6 @@ def simulate_sensitivity(
         dv_dp=sens[:, nv : 2 * nv],
         steps=steps,
         wall_s=time.perf_counter() - start,
+        contact_force_N=forces,
+        dforce_dp=dforce,
     )

@@ -5,9 +5,12 @@ on one reference motion: the initial state, the contact body, the targets at the
 samples inside the interval, and the layout of the parameter vector (step levels, then each
 spring's k, d, θ₀, with bounds and a scale). Its residuals are
 
-    r = [θ − θ_ref, w_t·(φ − φ_ref), w_v·(θ̇ − θ̇_ref), w_v·w_t·(φ̇ − φ̇_ref), w_h·(y − y_ref)]
+    r = [θ − θ_ref, w_t·(φ − φ_ref), w_v·(θ̇ − θ̇_ref), w_v·w_t·(φ̇ − φ̇_ref), w_h·(y − y_ref),
+         w_g·(F − F_ref)/(m·g)]
 
-over the joint angles θ, the trunk pitch φ and (optionally) the pelvis height y, with the
+over the joint angles θ, the trunk pitch φ, (optionally) the pelvis height y and
+(optionally) the ground reaction F (world x and y, the total on the feet with contact points,
+against the trial's measured one on the same feet, in body weights m·g), with the
 weights of [`ResidualWeights`][humanbody.underactuated.shooting.ResidualWeights]. The fit
 ([`fit_underactuated`][humanbody.underactuated.fit.fit_underactuated]) minimises them; the
 metrics ([`compute_tracking_metrics`][humanbody.underactuated.metrics.compute_tracking_metrics])
@@ -43,7 +46,7 @@ from ..dynamics.batch import compute_batch_dynamics, simulate_batch
 from ..dynamics.forward import INTEGRATORS, PassiveJoint, SimulationResult, simulate
 from ..dynamics.sensitivity import simulate_sensitivity
 from ..exceptions import InputError, SimulationError
-from ..model.load import BodyModel
+from ..model.load import GRAVITY_M_S2, BodyModel
 from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
 from .config import DEFAULT_DT_S, StepActuated, UnderactuatedConfig, UnderactuatedParams
@@ -55,7 +58,12 @@ from .drives import (
     build_torque_derivatives,
     trunk_pd_hips,
 )
-from .reference import compute_pelvis_pitch_rad, state_at_cycle, trial_vertical_loads_N
+from .reference import (
+    compute_pelvis_pitch_rad,
+    state_at_cycle,
+    trial_reactions_N,
+    trial_vertical_loads_N,
+)
 
 __all__ = ["FAILED_RESIDUAL", "PARAMETER_SCALE", "ResidualWeights", "ShootingProblem"]
 
@@ -78,6 +86,9 @@ class ResidualWeights:
         trunk_weight: Of the trunk pitch and its rate, >= 0.
         height_weight_per_m: Of the pelvis height [rad/m] (1 makes 1 cm weigh as 0.01 rad);
             0 leaves it out.
+        grf_weight_per_bw: Of the ground reaction [rad per body weight] (0.1 makes 0.1 BW
+            weigh as 0.01 rad): the simulated total force on the feet with contact points
+            against the trial's measured force on the same feet, x and y; 0 leaves it out.
 
     Examples:
         >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
@@ -87,12 +98,14 @@ class ResidualWeights:
     velocity_weight_s: float = 0.05
     trunk_weight: float = 2.0
     height_weight_per_m: float = 0.0
+    grf_weight_per_bw: float = 0.0
 
     def __post_init__(self) -> None:
         for name, unit in (
             ("velocity_weight_s", "s"),
             ("trunk_weight", ""),
             ("height_weight_per_m", "rad/m"),
+            ("grf_weight_per_bw", "rad/BW"),
         ):
             object.__setattr__(self, name, nonnegative_float(name, getattr(self, name), unit))
 
@@ -224,6 +237,16 @@ class ShootingProblem:
         self.target_pitch = pitch[self.samples]
         self.target_rate = trajectory.v[self.samples, 2]
         self.target_height = trajectory.q[self.samples, 1]
+        self.body_weight_N = body.body_mass_kg * GRAVITY_M_S2
+        reactions = trial_reactions_N(self.trial, trajectory)
+        self.target_force_N = (
+            None
+            if reactions is None
+            else sum(reactions[side][self.samples] for side in config.contact_sides)
+        )
+        self.grf_in_residual = bool(self.weights.grf_weight_per_bw) and (
+            self.target_force_N is not None
+        )
         traj_t = np.asarray(trajectory.time_s, dtype=float) - self.t0_s
         self.pitch_table = UniformTable(traj_t, pitch)
         self.rate_table = UniformTable(traj_t, trajectory.v[:, 2])
@@ -382,9 +405,17 @@ class ShootingProblem:
 
     def residual_of(self, result: SimulationResult, steps: int | None = None) -> np.ndarray:
         """The residuals of a rollout (of ``steps`` steps, or the whole interval)."""
-        return self._residual_from(result.q, result.v, steps)
+        return self._residual_from(result.q, result.v, steps, result.contact_force_N.sum(axis=-2))
 
-    def _residual_from(self, q_steps: np.ndarray, v_steps: np.ndarray, steps: int | None):
+    def _residual_from(
+        self,
+        q_steps: np.ndarray,
+        v_steps: np.ndarray,
+        steps: int | None,
+        force_steps_N: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """The residuals (module docstring) of per-step records: q, v and the ground's total
+        world force on the contact points [N], (n, 2) (needed when ``grf_in_residual``)."""
         rows = self.rows_within(steps)
         q = self.at_samples(q_steps, rows)
         v = self.at_samples(v_steps, rows)
@@ -398,11 +429,16 @@ class ShootingProblem:
         ]
         if w.height_weight_per_m:
             parts.append(w.height_weight_per_m * (q[:, 1] - self.target_height[rows]))
+        if self.grf_in_residual:
+            force = self.at_samples(force_steps_N, rows)
+            scale = w.grf_weight_per_bw / self.body_weight_N
+            parts.append(scale * (force - self.target_force_N[rows]).ravel())
         return np.concatenate(parts)
 
     def n_residuals(self, steps: int | None = None) -> int:
         """The number of residuals of a rollout of ``steps`` steps."""
         per_sample = 2 * (len(self.roles) + 1) + (1 if self.weights.height_weight_per_m else 0)
+        per_sample += 2 if self.grf_in_residual else 0
         return self.rows_within(steps).size * per_sample
 
     def residual(self, x_scaled: np.ndarray, steps: int | None = None) -> np.ndarray:
@@ -472,7 +508,10 @@ class ShootingProblem:
             torques=torques,
             num_threads=num_threads,
         )
-        return [self._residual_from(result.q[i], result.v[i], steps) for i in range(n)]
+        forces = result.contact_force_N.sum(axis=-2)
+        return [
+            self._residual_from(result.q[i], result.v[i], steps, forces[i]) for i in range(n)
+        ]
 
     # --- exact Jacobians -----------------------------------------------------------------
 
@@ -520,7 +559,7 @@ class ShootingProblem:
             self.last_divergence = str(error)
             n = self.n_residuals(steps)
             return np.full(n, FAILED_RESIDUAL), np.zeros((n, len(self.slots)))
-        residual = self._residual_from(run.q, run.v, steps)
+        residual = self._residual_from(run.q, run.v, steps, run.contact_force_N)
         return residual, self._residual_derivative(run, steps) * self.scale
 
     def _residual_derivative(self, run, steps: int | None) -> np.ndarray:
@@ -557,4 +596,7 @@ class ShootingProblem:
                 return run.q[k, 3:4] * run.dq_dp[k, 0] + run.q[k, 2:3] * run.dq_dp[k, 1]
 
             parts.append(w.height_weight_per_m * ((1.0 - f) * height(low) + f * height(high)))
+        if self.grf_in_residual:
+            scale = w.grf_weight_per_bw / self.body_weight_N
+            parts.append(scale * interpolated(run.dforce_dp).reshape(n_rows * 2, -1))
         return np.concatenate(parts)
