@@ -74,6 +74,7 @@ __all__ = [
     "SensitivityResult",
     "StepDerivatives",
     "TorqueDerivatives",
+    "compute_acceleration_derivatives",
     "compute_step_derivatives",
     "simulate_sensitivity",
 ]
@@ -332,6 +333,59 @@ def compute_step_derivatives(
     return StepDerivatives(q_next, v_next, anchors, touching, a_x.copy(), b.copy())
 
 
+def compute_acceleration_derivatives(
+    body_model: BodyModel,
+    q: np.ndarray,
+    v: np.ndarray,
+    contact: ContactParams | None,
+    torques: TorqueDerivatives,
+    t_s: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The accelerations of a state with no point yet in contact (a rollout's first step) and
+    their derivatives: a = ABA(q, v, τ(t, q, v, θ) + τ_c).
+
+    Args:
+        body_model: A planar body (``load_model(..., base="planar")``).
+        q: Configuration, (nq,).
+        v: Velocity, (nv,).
+        contact: Contact constants, or ``None``.
+        torques: The joint torques and their derivatives.
+        t_s: Time [s].
+
+    Returns:
+        a (nv,), da/dδq (nv, nv), da/dv (nv, nv), da/dθ (nv, p).
+
+    Examples:
+        >>> import numpy as np
+        >>> from humanbody.model.load import load_model
+        >>> from humanbody.model.subjects import winter_subject
+        >>> body = load_model(winter_subject(), base="planar")
+        >>> def torques(t_s, q, v):
+        ...     zero = np.zeros((9, 9))
+        ...     return np.zeros(9), zero, zero, np.eye(9)[:, 3:4]
+        >>> a, da_dq, da_dv, da_dp = compute_acceleration_derivatives(
+        ...     body, body.neutral(), np.zeros(9), None, torques
+        ... )
+        >>> round(float(a[1]), 2), da_dp.shape  # free fall: the root falls at g
+        (-9.81, (9, 1))
+    """
+    q, v = _check_run(body_model, q, v, torques)
+    stepper = _Stepper(body_model, contact, 1.0)
+    n_points = stepper.tree.n_points
+    anchors, touching = np.zeros(n_points), np.zeros(n_points, bool)
+    da_dq, da_dv, minv, tq, tv, tp = stepper.evaluate(
+        float(t_s), q, v, anchors, touching, torques
+    )
+    contact_q = stepper.dtau_dq if stepper.kernel is not None else 0.0
+    contact_v = stepper.dtau_dv if stepper.kernel is not None else 0.0
+    return (
+        stepper.data.ddq.copy(),
+        da_dq + minv @ (tq + contact_q),
+        da_dv + minv @ (tv + contact_v),
+        minv @ tp,
+    )
+
+
 def simulate_sensitivity(
     body_model: BodyModel,
     q0: np.ndarray,
@@ -341,8 +395,10 @@ def simulate_sensitivity(
     contact: ContactParams | None,
     torques: TorqueDerivatives,
     integrator: str = "semi-implicit-euler",
+    dq0_dp: np.ndarray | None = None,
 ) -> SensitivityResult:
-    """A semi-implicit Euler rollout with its forward sensitivity dX/dθ (X₀ fixed: S₀ = 0).
+    """A semi-implicit Euler rollout with its forward sensitivity dX/dθ (X₀ fixed: S₀ = 0,
+    unless ``dq0_dp`` says how q₀ moves with θ).
 
     Args:
         body_model: A planar body (``load_model(..., base="planar")``).
@@ -353,6 +409,8 @@ def simulate_sensitivity(
         contact: Contact constants, or ``None``; every point starts out of contact.
         torques: The joint torques and their derivatives (for RK4 also at the half steps).
         integrator: ``"semi-implicit-euler"`` or ``"rk4"`` (``simulate``'s).
+        dq0_dp: dδq₀/dθ in the tangent space of q₀, (nv, p), when the initial configuration
+            depends on θ; ``None``: it does not.
 
     Returns:
         Every step's state and sensitivity.
@@ -372,6 +430,8 @@ def simulate_sensitivity(
     qs, vs = np.empty((steps + 1, q.size)), np.empty((steps + 1, nv))
     qs[0], vs[0] = q, v
     sens = np.zeros((steps + 1, 2 * nv + stepper.n_points, n_params))
+    if dq0_dp is not None:
+        sens[0, :nv] = finite_array("dq0_dp", dq0_dp, (nv, n_params))
     forces, dforce = np.zeros((steps + 1, 2)), np.zeros((steps + 1, 2, n_params))
     start = time.perf_counter()
     for k in range(steps):

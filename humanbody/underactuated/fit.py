@@ -96,6 +96,9 @@ class FitOptions:
         progress: Called as ``progress(done, total)`` after every residual evaluation of the
             final least-squares passes (``total`` = starts × ``max_iterations``, an upper
             bound: a start may converge sooner, and then counts as finished).
+        consistent_start: Start every rollout with the stance ankle balanced
+            ([`ShootingProblem.initial_state`][humanbody.underactuated.shooting.ShootingProblem.initial_state]);
+            no effect on a stride config.
 
     Examples:
         >>> FitOptions().n_starts, FitOptions().max_iterations, FitOptions().dt_s
@@ -118,6 +121,7 @@ class FitOptions:
     staged: bool | None = None
     stage_iterations: int = 6
     progress: Callable[[int, int], None] | None = None
+    consistent_start: bool = True
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "dt_s", positive_float("dt_s", self.dt_s, "s"))
@@ -138,6 +142,8 @@ class FitOptions:
             raise InputError(f"staged must be True, False or None, got {self.staged!r}")
         if self.progress is not None and not callable(self.progress):
             raise InputError(f"progress must be a callable (done, total), got {self.progress!r}")
+        if not isinstance(self.consistent_start, bool):
+            raise InputError(f"consistent_start must be a bool, got {self.consistent_start!r}")
 
     @property
     def workers(self) -> int:
@@ -173,6 +179,7 @@ def _problem(
         dt_s=options.dt_s,
         integrator=options.integrator,
         weights=weights,
+        consistent_start=options.consistent_start,
     )
 
 

@@ -7,6 +7,13 @@ the simulation read there by linear interpolation between its steps. Torques are
 the trial's reference moments (Winter's A.5 for his stride) when it has them on the same
 samples.
 
+The largest joint-velocity excursion from the reference
+([`compute_velocity_excess`][humanbody.underactuated.metrics.compute_velocity_excess]):
+``<role>_velocity_excess_max_rad_s`` per joint and ``velocity_excess_max_rad_s`` over all
+joints, the largest |θ̇_sim − θ̇_ref| at the simulation's own steps (every step, not only the
+samples: a spike between two samples counts), the reference linearly interpolated between its
+samples; ``velocity_excess_pct`` is the cycle % where the largest one sits.
+
 The simulated ground reaction is compared with the trial's measured one
 ([`compute_grf_agreement`][humanbody.underactuated.metrics.compute_grf_agreement]):
 ``grf_vertical_r``, ``grf_vertical_rmse_bw``, ``grf_horizontal_r``, ``grf_horizontal_rmse_bw``
@@ -51,6 +58,7 @@ __all__ = [
     "compute_grf_agreement",
     "compute_problem_metrics",
     "compute_tracking_metrics",
+    "compute_velocity_excess",
     "compute_vertical_peaks",
 ]
 
@@ -143,10 +151,75 @@ def compute_problem_metrics(
     height = float(np.min(sim.q[:, 1]) - problem.contact.ground_height_m)
     metrics["pelvis_min_height_m"] = height
     metrics["upright"] = bool(height >= UPRIGHT_PELVIS_HEIGHT_M)
+    metrics.update(_excess_metrics(problem, sim))
     metrics.update(_grf_metrics(problem, sim))
     metrics["steps"] = int(sim.steps)
     metrics["wall_s"] = float(sim.wall_s)
     return metrics
+
+
+def compute_velocity_excess(
+    simulated_time_s: np.ndarray,
+    simulated_rad_s: np.ndarray,
+    reference_time_s: np.ndarray,
+    reference_rad_s: np.ndarray,
+) -> tuple[float, float]:
+    """The largest |simulated − reference| angular velocity at the simulation's own times,
+    the reference linearly interpolated between its samples.
+
+    Args:
+        simulated_time_s: The simulation's step times [s], (m,), inside the reference's span.
+        simulated_rad_s: A joint's simulated angular velocity there [rad/s], (m,).
+        reference_time_s: The reference's sample times [s], (n,), increasing.
+        reference_rad_s: The reference angular velocity [rad/s], (n,).
+
+    Returns:
+        (the largest excess [rad/s], the simulated time where it sits [s]).
+
+    Raises:
+        InputError: A simulated time outside the reference's span, or mismatched shapes.
+
+    Examples:
+        >>> t = np.linspace(0.0, 1.0, 11)
+        >>> steps = np.linspace(0.0, 1.0, 1001)
+        >>> spike = 2.0 * steps + np.where(np.abs(steps - 0.123) < 1e-9, 3.0, 0.0)
+        >>> excess, at = compute_velocity_excess(steps, spike, t, 2.0 * t)
+        >>> round(excess, 6), round(at, 3)
+        (3.0, 0.123)
+    """
+    t_sim = finite_array("simulated_time_s", simulated_time_s, (None,))
+    w_sim = finite_array("simulated_rad_s", simulated_rad_s, t_sim.shape)
+    t_ref = finite_array("reference_time_s", reference_time_s, (None,))
+    w_ref = finite_array("reference_rad_s", reference_rad_s, t_ref.shape)
+    # A hair of rounding at the ends: the step times are k·h from the interval's start.
+    tol = 1e-9 * max(1.0, float(np.abs(t_ref).max()))
+    if t_sim.size < 1 or t_sim.min() < t_ref[0] - tol or t_sim.max() > t_ref[-1] + tol:
+        raise InputError(
+            "simulated_time_s must lie inside the reference's"
+            f" {t_ref[0]:g}–{t_ref[-1]:g} s, got {t_sim.min():g}–{t_sim.max():g} s"
+        )
+    excess = np.abs(w_sim - np.interp(t_sim, t_ref, w_ref))
+    k = int(np.argmax(excess))
+    return float(excess[k]), float(t_sim[k])
+
+
+def _excess_metrics(problem: ShootingProblem, sim: SimulationResult) -> dict[str, float]:
+    """The velocity excess of every joint role and the largest (the module docstring's
+    keys)."""
+    trajectory = problem.trajectory
+    time_s = np.asarray(trajectory.time_s, dtype=float) - problem.t0_s
+    out: dict[str, float] = {}
+    worst, worst_t = -1.0, 0.0
+    for k, role in enumerate(problem.roles):
+        excess, at_s = compute_velocity_excess(
+            sim.time_s, sim.v[:, problem.iv[k]], time_s, trajectory.v[:, problem.iv[k]]
+        )
+        out[f"{role}_velocity_excess_max_rad_s"] = excess
+        if excess > worst:
+            worst, worst_t = excess, at_s
+    out["velocity_excess_max_rad_s"] = worst
+    out["velocity_excess_pct"] = problem.config.start_pct + worst_t * problem.pct_per_s
+    return out
 
 
 def compute_grf_agreement(

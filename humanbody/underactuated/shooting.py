@@ -44,7 +44,7 @@ from .._validate import nonnegative_float, one_of, positive_float
 from ..contact.params import ContactParams
 from ..dynamics.batch import compute_batch_dynamics, simulate_batch
 from ..dynamics.forward import INTEGRATORS, PassiveJoint, SimulationResult, simulate
-from ..dynamics.sensitivity import simulate_sensitivity
+from ..dynamics.sensitivity import compute_acceleration_derivatives, simulate_sensitivity
 from ..exceptions import InputError, SimulationError
 from ..model.load import GRAVITY_M_S2, BodyModel
 from ..trial.record import Trial
@@ -72,6 +72,8 @@ PARAMETER_SCALE = MappingProxyType(
 )
 """One unit of the search variable per kind of parameter, in its own unit (N·m, N·m/rad,
 N·m·s/rad, rad)."""
+_NEWTON_ITERATIONS = 30
+_MAX_START_SHIFT_RAD = math.radians(30.0)
 FAILED_RESIDUAL = 10.0
 """Every residual of a diverged rollout [rad]: larger than any tracking error that matters."""
 
@@ -89,6 +91,10 @@ class ResidualWeights:
         grf_weight_per_bw: Of the ground reaction [rad per body weight] (0.1 makes 0.1 BW
             weigh as 0.01 rad): the simulated total force on the feet with contact points
             against the trial's measured force on the same feet, x and y; 0 leaves it out.
+        dense_velocity_weight_s: Of the joint angular velocities at every integration step
+            [s], each step's residual further scaled by √(h/Δt) (h the step, Δt the
+            reference's mean sample spacing) so that a smooth error weighs as it would on the
+            samples: what sees a spike between two samples; 0 leaves it out.
 
     Examples:
         >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
@@ -99,6 +105,7 @@ class ResidualWeights:
     trunk_weight: float = 2.0
     height_weight_per_m: float = 0.0
     grf_weight_per_bw: float = 0.0
+    dense_velocity_weight_s: float = 0.0
 
     def __post_init__(self) -> None:
         for name, unit in (
@@ -106,6 +113,7 @@ class ResidualWeights:
             ("trunk_weight", ""),
             ("height_weight_per_m", "rad/m"),
             ("grf_weight_per_bw", "rad/BW"),
+            ("dense_velocity_weight_s", "s"),
         ):
             object.__setattr__(self, name, nonnegative_float(name, getattr(self, name), unit))
 
@@ -143,6 +151,10 @@ class ShootingProblem:
         dt_s: Integration step [s].
         integrator: ``"semi-implicit-euler"`` or ``"rk4"``.
         weights: The residual weights.
+        consistent_start: Start each rollout from a consistent initial state
+            ([`initial_state`][humanbody.underactuated.shooting.ShootingProblem.initial_state]):
+            the stance ankle's initial angle moved so that its initial acceleration is the
+            reference's; without a ``stance_ankle`` role (a stride) it does nothing.
 
     Attributes:
         sim_body: The body with the contact points of ``config.contact_sides``.
@@ -150,7 +162,8 @@ class ShootingProblem:
         t0_s: The trajectory's time at ``config.start_pct`` [s].
         duration_s: The interval's duration [s].
         steps: Integration steps over the interval.
-        q0: The initial configuration (the reference at ``start_pct``), (nq,).
+        q0: The reference configuration at ``start_pct``, (nq,) (a rollout's start but for
+            the consistent start's ankle angle).
         v0: The initial velocity, (nv,).
         samples: The trajectory's samples inside the interval, (m,).
         roles: The configuration's roles in order.
@@ -176,8 +189,11 @@ class ShootingProblem:
         dt_s: float = DEFAULT_DT_S,
         integrator: str = "semi-implicit-euler",
         weights: ResidualWeights | None = None,
+        consistent_start: bool = False,
     ):
         _check_inputs(body, trajectory, config, contact)
+        if not isinstance(consistent_start, bool):
+            raise InputError(f"consistent_start must be a bool, got {consistent_start!r}")
         self.dt_s = positive_float("dt_s", dt_s, "s")
         self.integrator = one_of("integrator", integrator, INTEGRATORS)
         self.weights = weights if weights is not None else ResidualWeights()
@@ -191,6 +207,14 @@ class ShootingProblem:
         self._place_interval()
         self._set_targets()
         self._layout()
+        self.start_role = (
+            "stance_ankle" if consistent_start and "stance_ankle" in self.roles else None
+        )
+        if self.start_role is not None:
+            k = self.roles.index(self.start_role)
+            pct = np.asarray(trajectory.cycle_pct, dtype=float)
+            column = trajectory.a[:, self.iv[k]]
+            self.start_acceleration = float(np.interp(config.start_pct, pct, column))
 
     # --- set-up --------------------------------------------------------------------------
 
@@ -223,6 +247,8 @@ class ShootingProblem:
         u = np.clip(sample_t / dt_s, 0.0, self.steps)
         self.index = np.minimum(np.floor(u).astype(int), self.steps - 1)
         self.frac = (u - self.index)[:, None]
+        # The dense velocity term's scale √(h/Δt) over the samples' mean spacing.
+        self.dense_scale = math.sqrt(dt_s * (self.samples.size - 1) / float(np.ptp(sample_t)))
 
     def _set_targets(self) -> None:
         """The reference at the samples and the trunk PD's reference over time."""
@@ -232,11 +258,16 @@ class ShootingProblem:
         self.iq = [body.q_index(self.joint_names[r]) for r in self.roles]
         self.iv = [body.v_index(self.joint_names[r]) for r in self.roles]
         pitch = compute_pelvis_pitch_rad(trajectory)
+        traj_t = np.asarray(trajectory.time_s, dtype=float) - self.t0_s
         self.target_q = trajectory.q[self.samples][:, self.iq]
         self.target_v = trajectory.v[self.samples][:, self.iv]
         self.target_pitch = pitch[self.samples]
         self.target_rate = trajectory.v[self.samples, 2]
         self.target_height = trajectory.q[self.samples, 1]
+        step_t = np.arange(self.steps + 1) * self.dt_s
+        self.target_v_steps = np.column_stack(
+            [np.interp(step_t, traj_t, trajectory.v[:, i]) for i in self.iv]
+        )
         self.body_weight_N = body.body_mass_kg * GRAVITY_M_S2
         reactions = trial_reactions_N(self.trial, trajectory)
         self.target_force_N = (
@@ -247,7 +278,6 @@ class ShootingProblem:
         self.grf_in_residual = bool(self.weights.grf_weight_per_bw) and (
             self.target_force_N is not None
         )
-        traj_t = np.asarray(trajectory.time_s, dtype=float) - self.t0_s
         self.pitch_table = UniformTable(traj_t, pitch)
         self.rate_table = UniformTable(traj_t, trajectory.v[:, 2])
         self.gates = self._stance_gates(traj_t)
@@ -380,13 +410,74 @@ class ShootingProblem:
         steps = self.steps if steps is None else steps
         return simulate(
             self.sim_body,
-            self.q0,
+            self.initial_state(params)[0],
             self.v0,
             steps * self.dt_s,
             self.dt_s,
             contact=self.contact,
             drives=self.drives(params),
             integrator=self.integrator,
+        )
+
+    def _torque_derivatives(self, params: UnderactuatedParams, steps: int):
+        return build_torque_derivatives(
+            self.roles,
+            self.iq,
+            self.iv,
+            self.sim_body.model.nv,
+            params,
+            self.slots,
+            self.config.trunk_pd,
+            self.pd_hips,
+            self.pitch_table,
+            self.rate_table,
+            self.dt_s,
+            steps,
+        )
+
+    def initial_state(self, params: UnderactuatedParams) -> tuple[np.ndarray, np.ndarray | None]:
+        """A rollout's initial configuration and its derivative with respect to the
+        parameters.
+
+        Without ``consistent_start``: the reference's q₀, and ``None`` (it does not move).
+        With it: q₀ with the stance ankle's angle θ moved by δ so that the ankle's initial
+        acceleration a(δ) (the first step's: ABA with the drives of ``params`` and the
+        contact of points touching down) equals the reference's, by Newton's method on
+        a(δ) − a_ref (the ankle's stiffness, spring plus contact, is its slope); and dq₀/dx
+        = −e_θ·(∂a/∂x)/(∂a/∂θ) by the implicit function theorem (x the physical
+        parameters, the order of ``slots``). The light foot otherwise starts far from its
+        balance and spins there within a few steps.
+
+        Returns:
+            q₀ (nq,) and dδq₀/dx (nv, p) or ``None``.
+
+        Raises:
+            SimulationError: Newton's method does not converge (a contact switch in the
+                way), or moves the ankle by more than 30°.
+        """
+        if self.start_role is None:
+            return self.q0, None
+        k = self.roles.index(self.start_role)
+        iq, iv = self.iq[k], self.iv[k]
+        torques = self._torque_derivatives(params, 1)
+        q = self.q0.copy()
+        for _ in range(_NEWTON_ITERATIONS):
+            a, da_dq, _, da_dp = compute_acceleration_derivatives(
+                self.sim_body, q, self.v0, self.contact, torques
+            )
+            slope = da_dq[iv, iv]
+            step = (a[iv] - self.start_acceleration) / slope if slope < 0.0 else math.nan
+            if not math.isfinite(step) or abs(q[iq] - self.q0[iq]) > _MAX_START_SHIFT_RAD:
+                break
+            q[iq] -= step
+            if abs(step) <= 1e-12:
+                dq0 = np.zeros((self.sim_body.model.nv, len(self.slots)))
+                dq0[iv] = -da_dp[iv] / slope
+                return q, dq0
+        raise SimulationError(
+            f"no consistent start: the {self.start_role}'s initial angle found no balance"
+            f" within {math.degrees(_MAX_START_SHIFT_RAD):g}° of the reference's (last shift"
+            f" {math.degrees(q[iq] - self.q0[iq]):.3g}°): use consistent_start=False"
         )
 
     def rows_within(self, steps: int | None) -> np.ndarray:
@@ -433,13 +524,24 @@ class ShootingProblem:
             force = self.at_samples(force_steps_N, rows)
             scale = w.grf_weight_per_bw / self.body_weight_N
             parts.append(scale * (force - self.target_force_N[rows]).ravel())
+        if w.dense_velocity_weight_s:
+            last = self._last_step(steps) + 1
+            scale = w.dense_velocity_weight_s * self.dense_scale
+            error = v_steps[:last, self.iv] - self.target_v_steps[:last]
+            parts.append(scale * error.ravel())
         return np.concatenate(parts)
+
+    def _last_step(self, steps: int | None) -> int:
+        return self.steps if steps is None else min(steps, self.steps)
 
     def n_residuals(self, steps: int | None = None) -> int:
         """The number of residuals of a rollout of ``steps`` steps."""
         per_sample = 2 * (len(self.roles) + 1) + (1 if self.weights.height_weight_per_m else 0)
         per_sample += 2 if self.grf_in_residual else 0
-        return self.rows_within(steps).size * per_sample
+        dense = 0
+        if self.weights.dense_velocity_weight_s:
+            dense = (self._last_step(steps) + 1) * len(self.iv)
+        return self.rows_within(steps).size * per_sample + dense
 
     def residual(self, x_scaled: np.ndarray, steps: int | None = None) -> np.ndarray:
         """The residuals of a scaled parameter vector; ``FAILED_RESIDUAL`` everywhere when the
@@ -500,7 +602,7 @@ class ShootingProblem:
         )
         result = simulate_batch(
             self.sim_body,
-            np.tile(self.q0, (n, 1)),
+            np.stack([self.initial_state(p)[0] for p in params]),
             np.tile(self.v0, (n, 1)),
             steps * self.dt_s,
             self.dt_s,
@@ -536,24 +638,12 @@ class ShootingProblem:
         x_phys = np.asarray(x_scaled, dtype=float) * self.scale
         params = self.params_from(x_phys)
         steps = self.steps if steps is None else steps
-        torques = build_torque_derivatives(
-            self.roles,
-            self.iq,
-            self.iv,
-            self.sim_body.model.nv,
-            params,
-            self.slots,
-            self.config.trunk_pd,
-            self.pd_hips,
-            self.pitch_table,
-            self.rate_table,
-            self.dt_s,
-            steps,
-        )
+        torques = self._torque_derivatives(params, steps)
         try:
+            q0, dq0_dp = self.initial_state(params)
             run = simulate_sensitivity(
-                self.sim_body, self.q0, self.v0, steps * self.dt_s, self.dt_s, self.contact,
-                torques, self.integrator,
+                self.sim_body, q0, self.v0, steps * self.dt_s, self.dt_s, self.contact,
+                torques, self.integrator, dq0_dp,
             )  # fmt: skip
         except SimulationError as error:
             self.last_divergence = str(error)
@@ -599,4 +689,9 @@ class ShootingProblem:
         if self.grf_in_residual:
             scale = w.grf_weight_per_bw / self.body_weight_N
             parts.append(scale * interpolated(run.dforce_dp).reshape(n_rows * 2, -1))
+        if w.dense_velocity_weight_s:
+            last = self._last_step(steps) + 1
+            dense = run.dv_dp[:last][:, self.iv]
+            scale = w.dense_velocity_weight_s * self.dense_scale
+            parts.append(scale * dense.reshape(last * len(self.iv), -1))
         return np.concatenate(parts)

@@ -1,0 +1,237 @@
+"""Tests of the shooting objective's ground-reaction and dense-velocity terms
+(``ResidualWeights.grf_weight_per_bw``, ``dense_velocity_weight_s``), their exact derivatives,
+and the velocity-excess metric (``compute_velocity_excess``).
+
+Central differences are the independent reference of the derivatives, as in
+``test_sensitivity.py``: the tuned contact of Winter's walk (springs only, no dampers) is
+continuous at touchdown and lift-off, so a small difference does not straddle a jump.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from humanbody.contact.params import ContactParams
+from humanbody.exceptions import InputError
+from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+from humanbody.model.load import GRAVITY_M_S2, load_model
+from humanbody.model.subjects import winter_subject
+from humanbody.underactuated import (
+    ResidualWeights,
+    ShootingProblem,
+    StepActuated,
+    UnderactuatedConfig,
+    nominal_contact,
+)
+from humanbody.underactuated.fit import _initial_params
+from humanbody.underactuated.metrics import compute_problem_metrics, compute_velocity_excess
+
+
+@pytest.fixture(scope="module")
+def body():
+    return load_model(winter_subject())
+
+
+@pytest.fixture(scope="module")
+def stride(body):
+    return winter_stride_trajectory(body)
+
+
+@pytest.fixture(scope="module")
+def trial(body):
+    return load_winter_trial(body)
+
+
+@pytest.fixture(scope="module")
+def tuned(body, stride, trial):
+    """The tuned contact of Winter's walk: K only, no dampers (continuous at touchdown)."""
+    nominal = nominal_contact(body, stride, trial=trial)
+    return ContactParams(2242.0, 19880.0, 0.0, 0.0, ground_height_m=nominal.ground_height_m)
+
+
+def _problem(body, stride, trial, contact, weights, integrator="semi-implicit-euler", start=False):
+    config = UnderactuatedConfig()
+    joints = {
+        r: (StepActuated(n_levels=4) if isinstance(s, StepActuated) else s)
+        for r, s in config.joints.items()
+    }
+    return ShootingProblem(
+        body,
+        stride,
+        UnderactuatedConfig(joints=joints),
+        contact,
+        trial,
+        integrator=integrator,
+        weights=weights,
+        consistent_start=start,
+    )
+
+
+def _seeded_vector(problem, seed):
+    """The fit's start perturbed by a seeded draw, the dampers kept inside their bounds (the
+    clamp at 0 would halve a difference)."""
+    rng = np.random.default_rng(seed)
+    x = problem.vector_from(_initial_params(problem)) / problem.scale
+    x = x + rng.uniform(-0.2, 0.2, x.size)
+    for j, (_, kind, _) in enumerate(problem.slots):
+        if kind == "damping":
+            x[j] = max(x[j], 0.5)
+    return x
+
+
+@pytest.mark.parametrize(
+    ("seed", "integrator", "start", "eps", "tolerance"),
+    [
+        (0, "semi-implicit-euler", False, 1e-5, 1e-4),
+        (1, "semi-implicit-euler", True, 1e-5, 1e-4),
+        (2, "semi-implicit-euler", True, 1e-5, 1e-4),
+        (3, "rk4", True, 1e-5, 4e-4),
+    ],
+)
+def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
+    body, stride, trial, tuned, seed, integrator, start, eps, tolerance
+):
+    weights = ResidualWeights(grf_weight_per_bw=1.0, dense_velocity_weight_s=0.3)
+    problem = _problem(body, stride, trial, tuned, weights, integrator, start)
+    x = _seeded_vector(problem, seed)
+    residual, jac = problem.residual_jacobian(x)
+    assert residual.size == problem.n_residuals()
+    # The sensitivity rollout's residuals are simulate's, to rounding (Jᵀf instead of fext).
+    np.testing.assert_allclose(residual, problem.residual(x), rtol=0.0, atol=1e-9)
+    numeric = np.column_stack(
+        [
+            (problem.residual(x + eps * e) - problem.residual(x - eps * e)) / (2 * eps)
+            for e in np.eye(x.size)
+        ]
+    )
+    # The new rows: after the old residual's (weights without the two terms); with the
+    # consistent start (whose q₀ moves with the parameters) every row.
+    old = _problem(body, stride, trial, tuned, ResidualWeights(), integrator).n_residuals()
+    new = slice(0 if start else old, residual.size)
+    # Relative to a column's largest entry, seen at seed 0: truncation ~eps²·|r‴| (the swing
+    # ankle's levels, whose light foot makes the dense velocity rows large: 2e-4 at eps 1e-4,
+    # 2e-6 at 1e-5, falling as eps²) and rounding ~1e-16·|r|/eps (the stance hip's small
+    # column: 1.3e-5 at 1e-5); 1e-4 is above both. RK4's own small jumps
+    # (test_sensitivity.py) take the larger 4e-4.
+    scale = np.abs(numeric[new]).max(axis=0)
+    assert np.all(scale > 0.0)
+    error = np.abs(jac[new] - numeric[new]).max(axis=0) / scale
+    assert np.all(error <= tolerance), [
+        (problem.slots[j], error[j]) for j in np.argsort(error)[-3:]
+    ]
+
+
+def test_the_grf_weight_appends_the_reaction_error_in_body_weights(body, stride, trial, tuned):
+    plain = _problem(body, stride, trial, tuned, ResidualWeights())
+    x = _seeded_vector(plain, 4)
+    old = plain.residual(x)
+    assert not plain.grf_in_residual
+    simulation = plain.simulate(plain.params_from(x * plain.scale))
+    # The measured and simulated right-foot force at the samples, computed here on their own.
+    time_s = np.asarray(stride.time_s)[plain.samples] - plain.t0_s
+    foot = simulation.foot_force_N("right")
+    simulated = np.column_stack([np.interp(time_s, simulation.time_s, foot[:, i]) for i in (0, 1)])
+    measured = trial.reactions["right"].force_in_world_N[plain.samples, :2]
+    body_weight_N = body.body_mass_kg * GRAVITY_M_S2
+    for w in (0.5, 2.0):
+        weighted = _problem(body, stride, trial, tuned, ResidualWeights(grf_weight_per_bw=w))
+        residual = weighted.residual(x)
+        # Zero weight is the old residual exactly; a weight appends w·(F − F_ref)/(m·g).
+        np.testing.assert_array_equal(residual[: old.size], old)
+        tail = residual[old.size :].reshape(-1, 2)
+        # Interpolation at the samples (frac vs np.interp on times): rounding, 1e-10 of 1 BW.
+        np.testing.assert_allclose(
+            tail, w * (simulated - measured) / body_weight_N, rtol=0.0, atol=1e-10
+        )
+    zero = _problem(body, stride, trial, tuned, ResidualWeights(grf_weight_per_bw=0.0))
+    np.testing.assert_array_equal(zero.residual(x), old)
+
+
+def test_the_dense_velocity_term_is_every_steps_velocity_error(body, stride, trial, tuned):
+    plain = _problem(body, stride, trial, tuned, ResidualWeights())
+    x = _seeded_vector(plain, 5)
+    old = plain.residual(x)
+    weighted = _problem(body, stride, trial, tuned, ResidualWeights(dense_velocity_weight_s=0.2))
+    residual = weighted.residual(x)
+    np.testing.assert_array_equal(residual[: old.size], old)
+    simulation = plain.simulate(plain.params_from(x * plain.scale))
+    time_s = np.asarray(stride.time_s) - plain.t0_s
+    reference = np.column_stack([np.interp(simulation.time_s, time_s, stride.v[:, i]) for i in plain.iv])
+    spacing_s = np.ptp(time_s[plain.samples]) / (plain.samples.size - 1)
+    expected = 0.2 * math.sqrt(plain.dt_s / spacing_s) * (simulation.v[:, plain.iv] - reference)
+    assert residual.size - old.size == (plain.steps + 1) * len(plain.iv)
+    # The same interpolation on the same times: rounding only.
+    np.testing.assert_allclose(residual[old.size :], expected.ravel(), rtol=0.0, atol=1e-12)
+
+
+def test_the_velocity_excess_finds_a_spike_between_two_samples():
+    reference_t = np.linspace(0.0, 0.38, 27)  # samples 14.6 ms apart, as Winter's
+    reference = 3.0 * np.sin(2 * np.pi * reference_t / 0.38)
+    steps = np.arange(951) * 4e-4
+    simulated = np.interp(steps, reference_t, reference) + 0.5
+    simulated[30:36] += np.array([1.0, 3.0, 6.0, 9.0, 4.0, 1.0])  # 12–14 ms: no sample there
+    excess, at_s = compute_velocity_excess(steps, simulated, reference_t, reference)
+    # The spike's top (9) plus the constant offset, at step 33: exact up to rounding.
+    assert excess == pytest.approx(9.5, abs=1e-12)
+    assert at_s == pytest.approx(33 * 4e-4, abs=1e-15)
+    on_samples = np.interp(reference_t, steps, simulated) - reference
+    assert np.abs(on_samples).max() < 0.6  # the samples themselves see only the offset
+    with pytest.raises(InputError, match="simulated_time_s"):
+        compute_velocity_excess(steps + 1.0, simulated, reference_t, reference)
+
+
+def test_the_metrics_report_the_velocity_excess_of_every_joint(body, stride, trial, tuned):
+    problem = _problem(body, stride, trial, tuned, ResidualWeights())
+    x = _seeded_vector(problem, 6)
+    simulation = problem.simulate(problem.params_from(x * problem.scale))
+    metrics = compute_problem_metrics(problem, simulation)
+    time_s = np.asarray(stride.time_s) - problem.t0_s
+    worst = 0.0
+    for k, role in enumerate(problem.roles):
+        reference = np.interp(simulation.time_s, time_s, stride.v[:, problem.iv[k]])
+        excess = np.abs(simulation.v[:, problem.iv[k]] - reference).max()
+        assert metrics[f"{role}_velocity_excess_max_rad_s"] == pytest.approx(excess, abs=1e-12)
+        worst = max(worst, excess)
+    assert metrics["velocity_excess_max_rad_s"] == pytest.approx(worst, abs=1e-12)
+    assert 12.0 <= metrics["velocity_excess_pct"] <= 50.0
+
+
+@pytest.mark.parametrize("seed", [7, 8, 9])
+def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_differences(
+    body, stride, trial, tuned, seed
+):
+    problem = _problem(body, stride, trial, tuned, ResidualWeights(), start=True)
+    x = _seeded_vector(problem, seed)
+    params = problem.params_from(x * problem.scale)
+    q0, dq0_dp = problem.initial_state(params)
+    k = problem.roles.index("stance_ankle")
+    iq, iv = problem.iq[k], problem.iv[k]
+    # Only the stance ankle moves, by a few degrees at most here.
+    moved = np.flatnonzero(q0 != problem.q0)
+    assert moved.tolist() == [iq] and abs(q0[iq] - problem.q0[iq]) < math.radians(10.0)
+    # simulate's own first step (not the sensitivity's dynamics): Δv/h is the initial
+    # acceleration, which must be the reference's at start_pct.
+    simulation = problem.simulate(params, steps=1)
+    first = (simulation.v[1, iv] - simulation.v[0, iv]) / problem.dt_s
+    reference = np.interp(12.0, stride.cycle_pct, stride.a[:, iv])
+    # Newton stops at a step of 1e-12 rad; times the ankle's stiffness over its inertia
+    # (~1e6 1/s²) that leaves ~1e-6 rad/s² against accelerations of ~10-1000 rad/s².
+    assert first == pytest.approx(reference, abs=1e-4)
+    plain = _problem(body, stride, trial, tuned, ResidualWeights())
+    unbalanced = plain.simulate(params, steps=1)
+    assert abs((unbalanced.v[1, iv] - unbalanced.v[0, iv]) / problem.dt_s - reference) > 1.0
+    # dq₀/dx against central differences of the Newton solution (step 1e-4 scaled: truncation
+    # ~1e-8 of the column, the solve's own tolerance 1e-12 rad / 1e-4 = 1e-8 rad per unit).
+    eps = 1e-4
+    numeric = []
+    for e in np.eye(x.size):
+        plus = problem.initial_state(problem.params_from((x + eps * e) * problem.scale))[0]
+        minus = problem.initial_state(problem.params_from((x - eps * e) * problem.scale))[0]
+        numeric.append((plus[iq] - minus[iq]) / (2 * eps))
+    exact = dq0_dp[iv] * problem.scale
+    assert np.abs(exact).max() > 0.0
+    np.testing.assert_allclose(exact, numeric, rtol=0.0, atol=1e-6 * np.abs(exact).max())
+    assert np.all(np.delete(dq0_dp, iv, axis=0) == 0.0)
