@@ -86,8 +86,8 @@ def _seeded_vector(problem, seed):
     ("seed", "integrator", "start", "eps", "tolerance"),
     [
         (0, "semi-implicit-euler", False, 1e-5, 1e-4),
-        (1, "semi-implicit-euler", True, 1e-5, 1e-4),
-        (2, "semi-implicit-euler", True, 1e-5, 1e-4),
+        (1, "semi-implicit-euler", True, 3e-5, 1e-4),
+        (2, "semi-implicit-euler", True, 3e-5, 1e-4),
         (3, "rk4", True, 1e-5, 4e-4),
     ],
 )
@@ -114,8 +114,11 @@ def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
     # Relative to a column's largest entry, seen at seed 0: truncation ~eps²·|r‴| (the swing
     # ankle's levels, whose light foot makes the dense velocity rows large: 2e-4 at eps 1e-4,
     # 2e-6 at 1e-5, falling as eps²) and rounding ~1e-16·|r|/eps (the stance hip's small
-    # column: 1.3e-5 at 1e-5); 1e-4 is above both. RK4's own small jumps
-    # (test_sensitivity.py) take the larger 4e-4.
+    # column: 1.3e-5 at 1e-5); 1e-4 is above both. The consistent start's Newton solve adds
+    # noise that grows as 1/eps (seed 2, the stance hip's third level: 1.6e-5 at 1e-4, 3e-5
+    # at 3e-5, 1.1e-4 at 1e-5, 6e-4 at 1e-6), so there the step 3e-5, where the swing ankle's
+    # truncation is 1.8e-5. RK4 keeps 1e-5: at 3e-5 a swing ankle level straddles one of its
+    # own small jumps (14 % off, seen; test_sensitivity.py), and takes the larger 4e-4.
     scale = np.abs(numeric[new]).max(axis=0)
     assert np.all(scale > 0.0)
     error = np.abs(jac[new] - numeric[new]).max(axis=0) / scale
@@ -207,22 +210,25 @@ def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_diffe
     x = _seeded_vector(problem, seed)
     params = problem.params_from(x * problem.scale)
     q0, dq0_dp = problem.initial_state(params)
-    k = problem.roles.index("stance_ankle")
-    iq, iv = problem.iq[k], problem.iv[k]
-    # Only the stance ankle moves, by a few degrees at most here.
+    assert problem.start_roles == ("stance_knee", "stance_ankle")
+    k = [problem.roles.index(role) for role in problem.start_roles]
+    iq, iv = [problem.iq[i] for i in k], [problem.iv[i] for i in k]
+    # Only the stance knee and ankle move, by a few degrees at most here.
     moved = np.flatnonzero(q0 != problem.q0)
-    assert moved.tolist() == [iq] and abs(q0[iq] - problem.q0[iq]) < math.radians(10.0)
+    assert sorted(moved.tolist()) == sorted(iq)
+    assert np.abs(q0[iq] - problem.q0[iq]).max() < math.radians(10.0)
     # simulate's own first step (not the sensitivity's dynamics): Δv/h is the initial
     # acceleration, which must be the reference's at start_pct.
     simulation = problem.simulate(params, steps=1)
     first = (simulation.v[1, iv] - simulation.v[0, iv]) / problem.dt_s
-    reference = np.interp(12.0, stride.cycle_pct, stride.a[:, iv])
-    # Newton stops at a step of 1e-12 rad; times the ankle's stiffness over its inertia
+    reference = [np.interp(12.0, stride.cycle_pct, stride.a[:, i]) for i in iv]
+    # Newton stops at a step of 1e-12 rad; times the joints' stiffness over their inertia
     # (~1e6 1/s²) that leaves ~1e-6 rad/s² against accelerations of ~10-1000 rad/s².
-    assert first == pytest.approx(reference, abs=1e-4)
+    np.testing.assert_allclose(first, reference, rtol=0.0, atol=1e-4)
     plain = _problem(body, stride, trial, tuned, ResidualWeights())
     unbalanced = plain.simulate(params, steps=1)
-    assert abs((unbalanced.v[1, iv] - unbalanced.v[0, iv]) / problem.dt_s - reference) > 1.0
+    off = (unbalanced.v[1, iv] - unbalanced.v[0, iv]) / problem.dt_s - np.array(reference)
+    assert np.abs(off).max() > 1.0
     # dq₀/dx against central differences of the Newton solution (step 1e-4 scaled: truncation
     # ~1e-8 of the column, the solve's own tolerance 1e-12 rad / 1e-4 = 1e-8 rad per unit).
     eps = 1e-4
@@ -233,5 +239,5 @@ def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_diffe
         numeric.append((plus[iq] - minus[iq]) / (2 * eps))
     exact = dq0_dp[iv] * problem.scale
     assert np.abs(exact).max() > 0.0
-    np.testing.assert_allclose(exact, numeric, rtol=0.0, atol=1e-6 * np.abs(exact).max())
+    np.testing.assert_allclose(exact, np.array(numeric).T, rtol=0.0, atol=1e-6 * np.abs(exact).max())
     assert np.all(np.delete(dq0_dp, iv, axis=0) == 0.0)

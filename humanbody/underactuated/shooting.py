@@ -49,7 +49,13 @@ from ..exceptions import InputError, SimulationError
 from ..model.load import GRAVITY_M_S2, BodyModel
 from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from .config import DEFAULT_DT_S, StepActuated, UnderactuatedConfig, UnderactuatedParams
+from .config import (
+    DEFAULT_DT_S,
+    PassiveElastic,
+    StepActuated,
+    UnderactuatedConfig,
+    UnderactuatedParams,
+)
 from .contact import build_contact_body, sole_offsets_array
 from .drives import (
     UniformTable,
@@ -153,8 +159,8 @@ class ShootingProblem:
         weights: The residual weights.
         consistent_start: Start each rollout from a consistent initial state
             ([`initial_state`][humanbody.underactuated.shooting.ShootingProblem.initial_state]):
-            the stance ankle's initial angle moved so that its initial acceleration is the
-            reference's; without a ``stance_ankle`` role (a stride) it does nothing.
+            the passive joints' initial angles moved so that their initial accelerations are
+            the reference's; it does nothing on a stride config.
 
     Attributes:
         sim_body: The body with the contact points of ``config.contact_sides``.
@@ -207,14 +213,20 @@ class ShootingProblem:
         self._place_interval()
         self._set_targets()
         self._layout()
-        self.start_role = (
-            "stance_ankle" if consistent_start and "stance_ankle" in self.roles else None
+        self.start_roles = tuple(
+            role
+            for role in self.roles
+            if consistent_start
+            and not config.is_stride
+            and isinstance(config.joints[role], PassiveElastic)
         )
-        if self.start_role is not None:
-            k = self.roles.index(self.start_role)
-            pct = np.asarray(trajectory.cycle_pct, dtype=float)
-            column = trajectory.a[:, self.iv[k]]
-            self.start_acceleration = float(np.interp(config.start_pct, pct, column))
+        pct = np.asarray(trajectory.cycle_pct, dtype=float)
+        self.start_acceleration = np.array(
+            [
+                np.interp(config.start_pct, pct, trajectory.a[:, self.iv[self.roles.index(r)]])
+                for r in self.start_roles
+            ]
+        )
 
     # --- set-up --------------------------------------------------------------------------
 
@@ -440,44 +452,50 @@ class ShootingProblem:
         parameters.
 
         Without ``consistent_start``: the reference's q₀, and ``None`` (it does not move).
-        With it: q₀ with the stance ankle's angle θ moved by δ so that the ankle's initial
-        acceleration a(δ) (the first step's: ABA with the drives of ``params`` and the
-        contact of points touching down) equals the reference's, by Newton's method on
-        a(δ) − a_ref (the ankle's stiffness, spring plus contact, is its slope); and dq₀/dx
-        = −e_θ·(∂a/∂x)/(∂a/∂θ) by the implicit function theorem (x the physical
-        parameters, the order of ``slots``). The light foot otherwise starts far from its
-        balance and spins there within a few steps.
+        With it: q₀ with the passive joints' angles θ (the stance knee and ankle) moved by δ
+        so that their initial accelerations a(δ) (the first step's: ABA with the drives of
+        ``params`` and the contact of points touching down) equal the reference's, by
+        Newton's method on a(δ) − a_ref (∂a/∂θ, the joints' stiffness from their springs,
+        the contact and the body, is its slope); and dq₀/dx = −(∂a/∂θ)⁻¹·∂a/∂x by the
+        implicit function theorem (x the physical parameters, the order of ``slots``).
+        Otherwise the light foot and the shank start far from their balance and swing
+        there within a few steps.
 
         Returns:
             q₀ (nq,) and dδq₀/dx (nv, p) or ``None``.
 
         Raises:
             SimulationError: Newton's method does not converge (a contact switch in the
-                way), or moves the ankle by more than 30°.
+                way), or moves a joint by more than 30°.
         """
-        if self.start_role is None:
+        if not self.start_roles:
             return self.q0, None
-        k = self.roles.index(self.start_role)
-        iq, iv = self.iq[k], self.iv[k]
+        k = [self.roles.index(r) for r in self.start_roles]
+        iq, iv = [self.iq[i] for i in k], [self.iv[i] for i in k]
         torques = self._torque_derivatives(params, 1)
         q = self.q0.copy()
         for _ in range(_NEWTON_ITERATIONS):
             a, da_dq, _, da_dp = compute_acceleration_derivatives(
                 self.sim_body, q, self.v0, self.contact, torques
             )
-            slope = da_dq[iv, iv]
-            step = (a[iv] - self.start_acceleration) / slope if slope < 0.0 else math.nan
-            if not math.isfinite(step) or abs(q[iq] - self.q0[iq]) > _MAX_START_SHIFT_RAD:
+            slope = da_dq[np.ix_(iv, iv)]
+            try:
+                step = np.linalg.solve(slope, a[iv] - self.start_acceleration)
+            except np.linalg.LinAlgError:
+                break
+            shift = np.abs(q[iq] - self.q0[iq]).max()
+            if not np.all(np.isfinite(step)) or shift > _MAX_START_SHIFT_RAD:
                 break
             q[iq] -= step
-            if abs(step) <= 1e-12:
+            if np.abs(step).max() <= 1e-12:
                 dq0 = np.zeros((self.sim_body.model.nv, len(self.slots)))
-                dq0[iv] = -da_dp[iv] / slope
+                dq0[iv] = -np.linalg.solve(slope, da_dp[iv])
                 return q, dq0
         raise SimulationError(
-            f"no consistent start: the {self.start_role}'s initial angle found no balance"
-            f" within {math.degrees(_MAX_START_SHIFT_RAD):g}° of the reference's (last shift"
-            f" {math.degrees(q[iq] - self.q0[iq]):.3g}°): use consistent_start=False"
+            f"no consistent start: the initial angles of {', '.join(self.start_roles)} found"
+            f" no balance within {math.degrees(_MAX_START_SHIFT_RAD):g}° of the reference's"
+            f" (last shifts {np.round(np.degrees(q[iq] - self.q0[iq]), 3).tolist()}°):"
+            " use consistent_start=False"
         )
 
     def rows_within(self, steps: int | None) -> np.ndarray:
