@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from humanbody.contact.params import ContactParams
+from humanbody.dynamics.batch import compute_batch_dynamics
 from humanbody.exceptions import InputError
 from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
 from humanbody.model.load import GRAVITY_M_S2, load_model
@@ -86,9 +87,9 @@ def _seeded_vector(problem, seed):
     ("seed", "integrator", "start", "eps", "tolerance"),
     [
         (0, "semi-implicit-euler", False, 1e-5, 1e-4),
-        (1, "semi-implicit-euler", True, 3e-5, 1e-4),
-        (2, "semi-implicit-euler", True, 3e-5, 1e-4),
-        (3, "rk4", True, 1e-5, 4e-4),
+        (1, "semi-implicit-euler", True, 1e-5, 3e-4),
+        (2, "semi-implicit-euler", True, 1e-5, 3e-4),
+        (5, "rk4", True, 1e-5, 4e-4),
     ],
 )
 def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
@@ -114,11 +115,12 @@ def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
     # Relative to a column's largest entry, seen at seed 0: truncation ~eps²·|r‴| (the swing
     # ankle's levels, whose light foot makes the dense velocity rows large: 2e-4 at eps 1e-4,
     # 2e-6 at 1e-5, falling as eps²) and rounding ~1e-16·|r|/eps (the stance hip's small
-    # column: 1.3e-5 at 1e-5); 1e-4 is above both. The consistent start's Newton solve adds
-    # noise that grows as 1/eps (seed 2, the stance hip's third level: 1.6e-5 at 1e-4, 3e-5
-    # at 3e-5, 1.1e-4 at 1e-5, 6e-4 at 1e-6), so there the step 3e-5, where the swing ankle's
-    # truncation is 1.8e-5. RK4 keeps 1e-5: at 3e-5 a swing ankle level straddles one of its
-    # own small jumps (14 % off, seen; test_sensitivity.py), and takes the larger 4e-4.
+    # column: 1.3e-5 at 1e-5); 1e-4 is above both. The consistent start's solves (bisection,
+    # Newton) add noise that grows as 1/eps (seed 2, the stance hip's levels: 1.1e-4 at
+    # 1e-5), hence 3e-4 there; a larger step straddles a contact switch of the swing ankle's
+    # levels at seed 2 (28 % off at 3e-5, 4e-7 at 1e-5, seen). RK4's own small jumps
+    # (test_sensitivity.py) take 4e-4, at a seed (5) whose rollout has none within 1e-5
+    # (seed 3 has one: a swing ankle level 30 % off).
     scale = np.abs(numeric[new]).max(axis=0)
     assert np.all(scale > 0.0)
     error = np.abs(jac[new] - numeric[new]).max(axis=0) / scale
@@ -162,7 +164,9 @@ def test_the_dense_velocity_term_is_every_steps_velocity_error(body, stride, tri
     np.testing.assert_array_equal(residual[: old.size], old)
     simulation = plain.simulate(plain.params_from(x * plain.scale))
     time_s = np.asarray(stride.time_s) - plain.t0_s
-    reference = np.column_stack([np.interp(simulation.time_s, time_s, stride.v[:, i]) for i in plain.iv])
+    reference = np.column_stack(
+        [np.interp(simulation.time_s, time_s, stride.v[:, i]) for i in plain.iv]
+    )
     spacing_s = np.ptp(time_s[plain.samples]) / (plain.samples.size - 1)
     expected = 0.2 * math.sqrt(plain.dt_s / spacing_s) * (simulation.v[:, plain.iv] - reference)
     assert residual.size - old.size == (plain.steps + 1) * len(plain.iv)
@@ -210,13 +214,22 @@ def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_diffe
     x = _seeded_vector(problem, seed)
     params = problem.params_from(x * problem.scale)
     q0, dq0_dp = problem.initial_state(params)
-    assert problem.start_roles == ("stance_knee", "stance_ankle")
+    assert problem.start_roles == ("stance_ankle",)
     k = [problem.roles.index(role) for role in problem.start_roles]
     iq, iv = [problem.iq[i] for i in k], [problem.iv[i] for i in k]
-    # Only the stance knee and ankle move, by a few degrees at most here.
+    # Only the root's height and the stance ankle move, by a few mm and degrees here.
     moved = np.flatnonzero(q0 != problem.q0)
-    assert sorted(moved.tolist()) == sorted(iq)
+    assert sorted(moved.tolist()) == sorted([1, *iq])
+    assert abs(q0[1] - problem.q0[1]) < 0.01
     assert np.abs(q0[iq] - problem.q0[iq]).max() < math.radians(10.0)
+    # The root's height: the contact's first vertical force is the measured one at 12 %.
+    height_only = problem.start_q  # before the ankle's shift
+    _, forces = compute_batch_dynamics(
+        problem.sim_body, height_only[None], problem.v0[None], np.zeros((1, 9)), tuned
+    )
+    measured = np.interp(12.0, stride.cycle_pct, trial.reactions["right"].force_in_world_N[:, 1])
+    # Bisection to 6 cm/2⁶⁰, times K_y per point: below 1e-9 N.
+    assert forces[0, :, 1].sum() == pytest.approx(measured, abs=1e-6)
     # simulate's own first step (not the sensitivity's dynamics): Δv/h is the initial
     # acceleration, which must be the reference's at start_pct.
     simulation = problem.simulate(params, steps=1)
@@ -239,5 +252,7 @@ def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_diffe
         numeric.append((plus[iq] - minus[iq]) / (2 * eps))
     exact = dq0_dp[iv] * problem.scale
     assert np.abs(exact).max() > 0.0
-    np.testing.assert_allclose(exact, np.array(numeric).T, rtol=0.0, atol=1e-6 * np.abs(exact).max())
+    np.testing.assert_allclose(
+        exact, np.array(numeric).T, rtol=0.0, atol=1e-6 * np.abs(exact).max()
+    )
     assert np.all(np.delete(dq0_dp, iv, axis=0) == 0.0)

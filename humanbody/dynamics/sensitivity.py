@@ -373,9 +373,7 @@ def compute_acceleration_derivatives(
     stepper = _Stepper(body_model, contact, 1.0)
     n_points = stepper.tree.n_points
     anchors, touching = np.zeros(n_points), np.zeros(n_points, bool)
-    da_dq, da_dv, minv, tq, tv, tp = stepper.evaluate(
-        float(t_s), q, v, anchors, touching, torques
-    )
+    da_dq, da_dv, minv, tq, tv, tp = stepper.evaluate(float(t_s), q, v, anchors, touching, torques)
     contact_q = stepper.dtau_dq if stepper.kernel is not None else 0.0
     contact_v = stepper.dtau_dv if stepper.kernel is not None else 0.0
     return (

@@ -80,6 +80,7 @@ PARAMETER_SCALE = MappingProxyType(
 N·m·s/rad, rad)."""
 _NEWTON_ITERATIONS = 30
 _MAX_START_SHIFT_RAD = math.radians(30.0)
+_MAX_START_DROP_M = 0.03
 FAILED_RESIDUAL = 10.0
 """Every residual of a diverged rollout [rad]: larger than any tracking error that matters."""
 
@@ -218,8 +219,10 @@ class ShootingProblem:
             for role in self.roles
             if consistent_start
             and not config.is_stride
+            and role == "stance_ankle"
             and isinstance(config.joints[role], PassiveElastic)
         )
+        self.start_q = self._loaded_start() if self.start_roles else self.q0
         pct = np.asarray(trajectory.cycle_pct, dtype=float)
         self.start_acceleration = np.array(
             [
@@ -447,6 +450,48 @@ class ShootingProblem:
             steps,
         )
 
+    def _loaded_start(self) -> np.ndarray:
+        """q₀ with the root's height moved so that the contact's initial vertical force (its
+        points touching down at the reference's q₀, v₀) is the trial's measured one at
+        ``start_pct``, by bisection within ±3 cm; q₀ unchanged without a measured reaction.
+
+        Raises:
+            InputError: No height within ±3 cm gives the measured force.
+        """
+        reactions = trial_reactions_N(self.trial, self.trajectory)
+        if reactions is None:
+            return self.q0
+        pct = np.asarray(self.trajectory.cycle_pct, dtype=float)
+        measured = sum(
+            float(np.interp(self.config.start_pct, pct, reactions[side][:, 1]))
+            for side in self.config.contact_sides
+        )
+
+        def vertical_N(shift_m: float) -> float:
+            q = self.q0.copy()
+            q[1] += shift_m
+            _, forces = compute_batch_dynamics(
+                self.sim_body, q[None], self.v0[None], np.zeros((1, self.v0.size)), self.contact
+            )
+            return float(forces[0, :, 1].sum())
+
+        low, high = -_MAX_START_DROP_M, _MAX_START_DROP_M  # more force below, less above
+        if not vertical_N(low) >= measured >= vertical_N(high):
+            raise InputError(
+                f"consistent_start: no root height within ±{_MAX_START_DROP_M * 100:g} cm of"
+                f" the reference's gives the measured {measured:.0f} N at the start: use"
+                " consistent_start=False"
+            )
+        for _ in range(60):  # 6 cm / 2⁶⁰: below rounding
+            middle = 0.5 * (low + high)
+            if vertical_N(middle) >= measured:
+                low = middle
+            else:
+                high = middle
+        q = self.q0.copy()
+        q[1] += 0.5 * (low + high)
+        return q
+
     def initial_state(self, params: UnderactuatedParams) -> tuple[np.ndarray, np.ndarray | None]:
         """A rollout's initial configuration and its derivative with respect to the
         parameters.
@@ -469,11 +514,11 @@ class ShootingProblem:
                 way), or moves a joint by more than 30°.
         """
         if not self.start_roles:
-            return self.q0, None
+            return self.start_q, None
         k = [self.roles.index(r) for r in self.start_roles]
         iq, iv = [self.iq[i] for i in k], [self.iv[i] for i in k]
         torques = self._torque_derivatives(params, 1)
-        q = self.q0.copy()
+        q = self.start_q.copy()
         for _ in range(_NEWTON_ITERATIONS):
             a, da_dq, _, da_dp = compute_acceleration_derivatives(
                 self.sim_body, q, self.v0, self.contact, torques
@@ -629,9 +674,7 @@ class ShootingProblem:
             num_threads=num_threads,
         )
         forces = result.contact_force_N.sum(axis=-2)
-        return [
-            self._residual_from(result.q[i], result.v[i], steps, forces[i]) for i in range(n)
-        ]
+        return [self._residual_from(result.q[i], result.v[i], steps, forces[i]) for i in range(n)]
 
     # --- exact Jacobians -----------------------------------------------------------------
 
