@@ -53,6 +53,10 @@ def tuned(body, stride, trial):
     return ContactParams(2242.0, 19880.0, 0.0, 0.0, ground_height_m=nominal.ground_height_m)
 
 
+NONE = ResidualWeights(grf_weight_per_bw=0.0, dense_velocity_weight_s=0.0)
+"""The residual without the two terms."""
+
+
 def _problem(body, stride, trial, contact, weights, integrator="semi-implicit-euler", start=False):
     config = UnderactuatedConfig()
     joints = {
@@ -110,7 +114,7 @@ def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
     )
     # The new rows: after the old residual's (weights without the two terms); with the
     # consistent start (whose q₀ moves with the parameters) every row.
-    old = _problem(body, stride, trial, tuned, ResidualWeights(), integrator).n_residuals()
+    old = _problem(body, stride, trial, tuned, NONE, integrator).n_residuals()
     new = slice(0 if start else old, residual.size)
     # Relative to a column's largest entry, seen at seed 0: truncation ~eps²·|r‴| (the swing
     # ankle's levels, whose light foot makes the dense velocity rows large: 2e-4 at eps 1e-4,
@@ -130,7 +134,7 @@ def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
 
 
 def test_the_grf_weight_appends_the_reaction_error_in_body_weights(body, stride, trial, tuned):
-    plain = _problem(body, stride, trial, tuned, ResidualWeights())
+    plain = _problem(body, stride, trial, tuned, NONE)
     x = _seeded_vector(plain, 4)
     old = plain.residual(x)
     assert not plain.grf_in_residual
@@ -142,7 +146,13 @@ def test_the_grf_weight_appends_the_reaction_error_in_body_weights(body, stride,
     measured = trial.reactions["right"].force_in_world_N[plain.samples, :2]
     body_weight_N = body.body_mass_kg * GRAVITY_M_S2
     for w in (0.5, 2.0):
-        weighted = _problem(body, stride, trial, tuned, ResidualWeights(grf_weight_per_bw=w))
+        weighted = _problem(
+            body,
+            stride,
+            trial,
+            tuned,
+            ResidualWeights(grf_weight_per_bw=w, dense_velocity_weight_s=0.0),
+        )
         residual = weighted.residual(x)
         # Zero weight is the old residual exactly; a weight appends w·(F − F_ref)/(m·g).
         np.testing.assert_array_equal(residual[: old.size], old)
@@ -151,15 +161,21 @@ def test_the_grf_weight_appends_the_reaction_error_in_body_weights(body, stride,
         np.testing.assert_allclose(
             tail, w * (simulated - measured) / body_weight_N, rtol=0.0, atol=1e-10
         )
-    zero = _problem(body, stride, trial, tuned, ResidualWeights(grf_weight_per_bw=0.0))
+    zero = _problem(body, stride, trial, tuned, NONE)
     np.testing.assert_array_equal(zero.residual(x), old)
 
 
 def test_the_dense_velocity_term_is_every_steps_velocity_error(body, stride, trial, tuned):
-    plain = _problem(body, stride, trial, tuned, ResidualWeights())
+    plain = _problem(body, stride, trial, tuned, NONE)
     x = _seeded_vector(plain, 5)
     old = plain.residual(x)
-    weighted = _problem(body, stride, trial, tuned, ResidualWeights(dense_velocity_weight_s=0.2))
+    weighted = _problem(
+        body,
+        stride,
+        trial,
+        tuned,
+        ResidualWeights(grf_weight_per_bw=0.0, dense_velocity_weight_s=0.2),
+    )
     residual = weighted.residual(x)
     np.testing.assert_array_equal(residual[: old.size], old)
     simulation = plain.simulate(plain.params_from(x * plain.scale))
@@ -191,7 +207,7 @@ def test_the_velocity_excess_finds_a_spike_between_two_samples():
 
 
 def test_the_metrics_report_the_velocity_excess_of_every_joint(body, stride, trial, tuned):
-    problem = _problem(body, stride, trial, tuned, ResidualWeights())
+    problem = _problem(body, stride, trial, tuned, NONE)
     x = _seeded_vector(problem, 6)
     simulation = problem.simulate(problem.params_from(x * problem.scale))
     metrics = compute_problem_metrics(problem, simulation)
@@ -210,7 +226,7 @@ def test_the_metrics_report_the_velocity_excess_of_every_joint(body, stride, tri
 def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_differences(
     body, stride, trial, tuned, seed
 ):
-    problem = _problem(body, stride, trial, tuned, ResidualWeights(), start=True)
+    problem = _problem(body, stride, trial, tuned, NONE, start=True)
     x = _seeded_vector(problem, seed)
     params = problem.params_from(x * problem.scale)
     q0, dq0_dp = problem.initial_state(params)
@@ -238,7 +254,7 @@ def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_diffe
     # Newton stops at a step of 1e-12 rad; times the joints' stiffness over their inertia
     # (~1e6 1/s²) that leaves ~1e-6 rad/s² against accelerations of ~10-1000 rad/s².
     np.testing.assert_allclose(first, reference, rtol=0.0, atol=1e-4)
-    plain = _problem(body, stride, trial, tuned, ResidualWeights())
+    plain = _problem(body, stride, trial, tuned, NONE)
     unbalanced = plain.simulate(params, steps=1)
     off = (unbalanced.v[1, iv] - unbalanced.v[0, iv]) / problem.dt_s - np.array(reference)
     assert np.abs(off).max() > 1.0

@@ -106,13 +106,15 @@ class ResidualWeights:
     Examples:
         >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
         2.0
+        >>> ResidualWeights().grf_weight_per_bw, ResidualWeights().dense_velocity_weight_s
+        (1.5, 0.1)
     """
 
     velocity_weight_s: float = 0.05
     trunk_weight: float = 2.0
     height_weight_per_m: float = 0.0
-    grf_weight_per_bw: float = 0.0
-    dense_velocity_weight_s: float = 0.0
+    grf_weight_per_bw: float = 1.5
+    dense_velocity_weight_s: float = 0.1
 
     def __post_init__(self) -> None:
         for name, unit in (
