@@ -355,6 +355,10 @@ def test_a_fit_with_exact_jacobians_recovers_a_synthetic_simulations_parameters(
     q, v = problem.at_samples(simulation.q), problem.at_samples(simulation.v)
     problem.target_q, problem.target_v = q[:, problem.iq], v[:, problem.iv]
     problem.target_pitch, problem.target_rate = np.arctan2(q[:, 3], q[:, 2]), v[:, 2]
+    # The default weights' ground reaction and every step's velocities too.
+    assert problem.grf_in_residual and problem.weights.dense_velocity_weight_s > 0.0
+    problem.target_force_N = problem.at_samples(simulation.contact_force_N.sum(axis=1))
+    problem.target_v_steps = simulation.v[:, problem.iv]
     assert np.abs(problem.residual(truth)).max() < 1e-12
     rng = np.random.default_rng(3)
     start = truth * (1.0 + 0.05 * rng.uniform(-1.0, 1.0, truth.size))

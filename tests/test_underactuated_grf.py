@@ -202,8 +202,8 @@ def test_the_velocity_excess_finds_a_spike_between_two_samples():
     assert at_s == pytest.approx(33 * 4e-4, abs=1e-15)
     on_samples = np.interp(reference_t, steps, simulated) - reference
     assert np.abs(on_samples).max() < 0.6  # the samples themselves see only the offset
-    with pytest.raises(InputError, match="simulated_time_s"):
-        compute_velocity_excess(steps + 1.0, simulated, reference_t, reference)
+    with pytest.raises(InputError, match="simulated_rad_s"):
+        compute_velocity_excess(steps, simulated[:-1], reference_t, reference)
 
 
 def test_the_metrics_report_the_velocity_excess_of_every_joint(body, stride, trial, tuned):

@@ -168,7 +168,8 @@ def compute_velocity_excess(
     the reference linearly interpolated between its samples.
 
     Args:
-        simulated_time_s: The simulation's step times [s], (m,), inside the reference's span.
+        simulated_time_s: The simulation's step times [s], (m,); beyond the reference's
+            span (a last step that overshoots its end) the reference's end value holds.
         simulated_rad_s: A joint's simulated angular velocity there [rad/s], (m,).
         reference_time_s: The reference's sample times [s], (n,), increasing.
         reference_rad_s: The reference angular velocity [rad/s], (n,).
@@ -177,7 +178,7 @@ def compute_velocity_excess(
         (the largest excess [rad/s], the simulated time where it sits [s]).
 
     Raises:
-        InputError: A simulated time outside the reference's span, or mismatched shapes.
+        InputError: Mismatched shapes or non-finite values.
 
     Examples:
         >>> t = np.linspace(0.0, 1.0, 11)
@@ -191,13 +192,6 @@ def compute_velocity_excess(
     w_sim = finite_array("simulated_rad_s", simulated_rad_s, t_sim.shape)
     t_ref = finite_array("reference_time_s", reference_time_s, (None,))
     w_ref = finite_array("reference_rad_s", reference_rad_s, t_ref.shape)
-    # A hair of rounding at the ends: the step times are k·h from the interval's start.
-    tol = 1e-9 * max(1.0, float(np.abs(t_ref).max()))
-    if t_sim.size < 1 or t_sim.min() < t_ref[0] - tol or t_sim.max() > t_ref[-1] + tol:
-        raise InputError(
-            "simulated_time_s must lie inside the reference's"
-            f" {t_ref[0]:g}–{t_ref[-1]:g} s, got {t_sim.min():g}–{t_sim.max():g} s"
-        )
     excess = np.abs(w_sim - np.interp(t_sim, t_ref, w_ref))
     k = int(np.argmax(excess))
     return float(excess[k]), float(t_sim[k])
