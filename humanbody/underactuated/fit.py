@@ -96,7 +96,8 @@ class FitOptions:
         progress: Called as ``progress(done, total)`` after every residual evaluation of the
             final least-squares passes (``total`` = starts × ``max_iterations``, an upper
             bound: a start may converge sooner, and then counts as finished).
-        consistent_start: Start every rollout with the stance ankle balanced
+        consistent_start: Start every rollout with the measured load on the stance foot and
+            its ankle balanced
             ([`ShootingProblem.initial_state`][humanbody.underactuated.shooting.ShootingProblem.initial_state]);
             no effect on a stride config.
 

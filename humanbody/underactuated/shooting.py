@@ -162,7 +162,8 @@ class ShootingProblem:
         weights: The residual weights.
         consistent_start: Start each rollout from a consistent initial state
             ([`initial_state`][humanbody.underactuated.shooting.ShootingProblem.initial_state]):
-            the passive joints' initial angles moved so that their initial accelerations are
+            the root's height moved so that the initial vertical contact force is the
+            measured one, and the stance ankle's angle so that its initial acceleration is
             the reference's; it does nothing on a stride config.
 
     Attributes:
@@ -499,13 +500,13 @@ class ShootingProblem:
         parameters.
 
         Without ``consistent_start``: the reference's q₀, and ``None`` (it does not move).
-        With it: q₀ with the passive joints' angles θ (the stance knee and ankle) moved by δ
-        so that their initial accelerations a(δ) (the first step's: ABA with the drives of
-        ``params`` and the contact of points touching down) equal the reference's, by
-        Newton's method on a(δ) − a_ref (∂a/∂θ, the joints' stiffness from their springs,
-        the contact and the body, is its slope); and dq₀/dx = −(∂a/∂θ)⁻¹·∂a/∂x by the
-        implicit function theorem (x the physical parameters, the order of ``slots``).
-        Otherwise the light foot and the shank start far from their balance and swing
+        With it: q₀ with the root's height of `_loaded_start` (parameter-free) and the
+        stance ankle's angle θ moved by δ so that its initial acceleration a(δ) (the first
+        step's: ABA with the drives of ``params`` and the contact of points touching down)
+        equals the reference's, by Newton's method on a(δ) − a_ref (∂a/∂θ, the joint's
+        stiffness from its spring, the contact and the body, is its slope); and dq₀/dx =
+        −(∂a/∂θ)⁻¹·∂a/∂x by the implicit function theorem (x the physical parameters, the
+        order of ``slots``). Otherwise the light foot starts far from its balance and spins
         there within a few steps.
 
         Returns:
@@ -513,7 +514,7 @@ class ShootingProblem:
 
         Raises:
             SimulationError: Newton's method does not converge (a contact switch in the
-                way), or moves a joint by more than 30°.
+                way), or moves the joint by more than 30°.
         """
         if not self.start_roles:
             return self.start_q, None
