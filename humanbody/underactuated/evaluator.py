@@ -27,8 +27,8 @@ Examples:
     >>> upper = problem.upper / problem.scale
     >>> with JacobianEvaluator(problem, 1, jacobian="finite-difference") as evaluator:
     ...     jacobian = evaluator.jacobian(x, np.arange(3), upper, 200)
-    >>> evaluator.batched, jacobian.shape, evaluator.n_evaluations
-    (True, (70, 3), 4)
+    >>> evaluator.batched, jacobian.shape, evaluator.n_evaluations  # 201 steps × 6 dense rows
+    (True, (1286, 3), 4)
     >>> with JacobianEvaluator(problem, 1) as exact:
     ...     same = exact.jacobian(x, np.arange(3), upper, 200)
     >>> exact.mode, exact.n_evaluations, float(np.abs(same - jacobian).max()) < 0.05
