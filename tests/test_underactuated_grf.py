@@ -32,18 +32,25 @@ from humanbody.underactuated.metrics import compute_problem_metrics, compute_vel
 
 
 @pytest.fixture(scope="module")
-def body():
-    return load_model(winter_subject())
+def walk():
+    """Winter's subject, stride and trial."""
+    subject = load_model(winter_subject())
+    return subject, winter_stride_trajectory(subject), load_winter_trial(subject)
 
 
 @pytest.fixture(scope="module")
-def stride(body):
-    return winter_stride_trajectory(body)
+def body(walk):
+    return walk[0]
 
 
 @pytest.fixture(scope="module")
-def trial(body):
-    return load_winter_trial(body)
+def stride(walk):
+    return walk[1]
+
+
+@pytest.fixture(scope="module")
+def trial(walk):
+    return walk[2]
 
 
 @pytest.fixture(scope="module")
