@@ -86,14 +86,17 @@ def test_refuses_a_non_empty_folder(tmp_path, capsys):
 #: nearby minima (docs/forward.md): one-sided bands at about twice the documented value.
 MEASURED_GRF_NM_PER_KG = {"ankle": 0.0078, "knee": 0.0140, "hip": 0.0501}
 SINGLE_SUPPORT_DEG = {
-    "stance_hip": 0.67,
-    "stance_knee": 0.80,
-    "stance_ankle": 1.26,
-    "swing_hip": 0.47,
-    "swing_knee": 0.21,
-    "swing_ankle": 0.15,
-    "trunk": 0.28,
+    "stance_hip": 1.26,
+    "stance_knee": 1.49,
+    "stance_ankle": 3.01,
+    "swing_hip": 0.29,
+    "swing_knee": 0.50,
+    "swing_ankle": 0.36,
+    "trunk": 0.56,
 }
+#: The simulated ground reaction of single support against Winter's measured one: the
+#: targets the objective's reaction term meets (documented 0.872 and 0.081 BW).
+SINGLE_SUPPORT_GRF = {"grf_vertical_r": 0.8, "grf_vertical_rmse_bw": 0.12}
 
 
 def test_figures_stay_where_the_docs_put_them(demo_dirs):
@@ -107,4 +110,10 @@ def test_figures_stay_where_the_docs_put_them(demo_dirs):
     assert tuned["grf_vertical_r"] == pytest.approx(0.942, abs=0.01)
     assert tuned["grf_vertical_rmse_bw"] == pytest.approx(0.090, abs=0.01)
     for role, value in SINGLE_SUPPORT_DEG.items():
-        assert simulate["metrics"][f"{role}_angle_rmse_deg"] <= 2.0 * value + 0.1, role
+        # Twice the documented value, but never beyond the angle targets (docs/validation.md).
+        bound = min(2.0 * value + 0.1, {"stance_ankle": 4.5, "trunk": 1.5}.get(role, 99.0))
+        assert simulate["metrics"][f"{role}_angle_rmse_deg"] <= bound, role
+    assert simulate["metrics"]["grf_vertical_r"] >= SINGLE_SUPPORT_GRF["grf_vertical_r"]
+    assert (
+        simulate["metrics"]["grf_vertical_rmse_bw"] <= SINGLE_SUPPORT_GRF["grf_vertical_rmse_bw"]
+    )

@@ -118,21 +118,24 @@ def test_the_trial_fit_follows_the_trials_angles(trial_run, subject01):
             "torque_r",
         ):
             assert isinstance(metrics[f"{role}_{stat}"], float), (role, stat)
-    # Measured with this budget (1 start, 4 evaluations, nominal contact): angle RMSE
-    # 0.13-0.57° per joint, trunk 0.24° (docs/forward.md: 0.11-0.53° converged). The
-    # bounds are about three times that, far inside the single-support targets (2.5-6°);
-    # a wrong window or initial state gives errors of degrees to tens of degrees.
+    # Measured with this budget (1 start, 4 evaluations, nominal contact), the ground
+    # reaction in the objective: angle RMSE 0.13-2.25° per joint (stance knee the largest),
+    # trunk 0.20°, vertical reaction r 0.97 (docs/forward.md: 0.13-2.20° and r 0.96
+    # converged). The bounds are about 1.5 times that, inside the single-support targets
+    # (2.5-6°); a wrong window or initial state gives errors of degrees to tens of degrees.
     bounds = {
-        "stance_hip": 1.5,
-        "stance_knee": 1.5,
-        "stance_ankle": 1.5,
-        "swing_hip": 0.6,
-        "swing_knee": 0.6,
+        "stance_hip": 2.5,
+        "stance_knee": 3.5,
+        "stance_ankle": 2.5,
+        "swing_hip": 1.5,
+        "swing_knee": 1.5,
         "swing_ankle": 1.2,
     }
     for role, bound in bounds.items():
         assert metrics[f"{role}_angle_rmse_deg"] <= bound, (role, metrics)
     assert metrics["trunk_angle_rmse_deg"] <= 0.75
+    # The angle fit alone gave r 0.64: the objective's reaction term is what lifts it.
+    assert metrics["grf_vertical_r"] >= 0.9
     assert metrics["upright"] is True
     assert len(report["plots"]) == 2
     for path in report["plots"]:
