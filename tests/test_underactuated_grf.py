@@ -279,3 +279,21 @@ def test_the_consistent_start_balances_the_ankle_and_its_derivative_is_the_diffe
         exact, np.array(numeric).T, rtol=0.0, atol=1e-6 * np.abs(exact).max()
     )
     assert np.all(np.delete(dq0_dp, iv, axis=0) == 0.0)
+
+
+def test_the_batch_and_single_rollouts_give_the_same_new_residuals(body, stride, trial, tuned):
+    """The finite-difference path's batch reads the reaction and every step's velocity from
+    its own records, and starts each rollout where ``initial_state`` puts it."""
+    weights = ResidualWeights(grf_weight_per_bw=1.0, dense_velocity_weight_s=0.3)
+    problem = _problem(body, stride, trial, tuned, weights, start=True)
+    assert problem.batch_supported()
+    vectors = [_seeded_vector(problem, seed) for seed in (10, 11, 12)]
+    batch = problem.residuals_batch(vectors)
+    for x, residual in zip(vectors, batch, strict=True):
+        single = problem.residual(x)
+        assert single.size == problem.n_residuals() > NONE_SIZE
+        # The same step as simulate's (Jᵀf instead of fext in one place): rounding only.
+        np.testing.assert_allclose(residual, single, rtol=0.0, atol=1e-9)
+
+
+NONE_SIZE = 26 * 14  # the angle fit's residuals: 26 samples × (7 angles + 7 rates)
