@@ -297,3 +297,21 @@ def test_the_batch_and_single_rollouts_give_the_same_new_residuals(body, stride,
 
 
 NONE_SIZE = 26 * 14  # the angle fit's residuals: 26 samples × (7 angles + 7 rates)
+
+
+def test_the_fits_default_weights_have_the_reaction_in_single_support_only(body, stride, trial):
+    from humanbody.underactuated.fit import FitOptions, _problem
+
+    single = _problem(body, stride, None, None, None, trial, FitOptions(), None)
+    assert single.grf_in_residual and single.weights == ResidualWeights()
+    assert single.start_roles == ("stance_ankle",)
+    whole = _problem(
+        body, stride, UnderactuatedConfig.stride(), None, None, trial, FitOptions(), None
+    )
+    assert not whole.grf_in_residual and whole.weights.dense_velocity_weight_s == 0.0
+    assert whole.start_roles == ()
+    chosen = ResidualWeights(grf_weight_per_bw=0.7)
+    options = FitOptions(weights=chosen)
+    assert (
+        _problem(body, stride, None, None, None, trial, options, options.weights).weights == chosen
+    )

@@ -32,7 +32,7 @@ import math
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
@@ -88,7 +88,10 @@ class FitOptions:
             with the exact Jacobian, forked processes that fit the starts side by side (the
             same fit as one after another); ``None``: min(2, cpu count); 1 runs everything
             in this process.
-        weights: The residual weights.
+        weights: The residual weights; ``None``: ``ResidualWeights()`` in single support,
+            and for a stride config the same without the ground reaction and the dense
+            velocities (``grf_weight_per_bw=0``, ``dense_velocity_weight_s=0``; measured in
+            ``docs/forward.md``).
         seed: Seed of the perturbed starts.
         initial: Start from these parameters instead of the inverse-dynamics guess.
         staged: Fit over a growing horizon first; ``None``: for a stride config.
@@ -116,7 +119,7 @@ class FitOptions:
     n_starts: int = 3
     max_iterations: int = 50
     n_workers: int | None = None
-    weights: ResidualWeights = field(default_factory=ResidualWeights)
+    weights: ResidualWeights | None = None
     seed: int = 0
     initial: UnderactuatedParams | None = None
     staged: bool | None = None
@@ -133,7 +136,7 @@ class FitOptions:
             object.__setattr__(self, name, positive_int(name, getattr(self, name)))
         if self.n_workers is not None:
             object.__setattr__(self, "n_workers", positive_int("n_workers", self.n_workers))
-        if not isinstance(self.weights, ResidualWeights):
+        if self.weights is not None and not isinstance(self.weights, ResidualWeights):
             raise InputError(f"weights must be ResidualWeights, got {self.weights!r}")
         if isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer):
             raise InputError(f"seed must be an integer, got {self.seed!r}")
@@ -170,6 +173,10 @@ def _problem(
             trial=trial,
             sole_offsets_m=sole_offsets_m,
         )
+    if weights is None:
+        weights = ResidualWeights()
+        if config.is_stride:
+            weights = ResidualWeights(grf_weight_per_bw=0.0, dense_velocity_weight_s=0.0)
     return ShootingProblem(
         body,
         trajectory,
