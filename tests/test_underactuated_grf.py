@@ -106,7 +106,9 @@ def _seeded_vector(problem, seed):
 def test_the_grf_and_dense_velocity_derivatives_match_central_differences(
     body, stride, trial, tuned, seed, integrator, start, eps, tolerance
 ):
-    weights = ResidualWeights(grf_weight_per_bw=1.0, dense_velocity_weight_s=0.3)
+    weights = ResidualWeights(
+        grf_weight_per_bw=1.0, dense_velocity_weight_s=0.3, grf_horizontal_share=0.5
+    )
     problem = _problem(body, stride, trial, tuned, weights, integrator, start)
     x = _seeded_vector(problem, seed)
     residual, jac = problem.residual_jacobian(x)
@@ -152,22 +154,18 @@ def test_the_grf_weight_appends_the_reaction_error_in_body_weights(body, stride,
     simulated = np.column_stack([np.interp(time_s, simulation.time_s, foot[:, i]) for i in (0, 1)])
     measured = trial.reactions["right"].force_in_world_N[plain.samples, :2]
     body_weight_N = body.body_mass_kg * GRAVITY_M_S2
-    for w in (0.5, 2.0):
-        weighted = _problem(
-            body,
-            stride,
-            trial,
-            tuned,
-            ResidualWeights(grf_weight_per_bw=w, dense_velocity_weight_s=0.0),
+    for w, share in ((0.5, 1.0), (2.0, 1.0), (2.0, 0.25)):
+        weights = ResidualWeights(
+            grf_weight_per_bw=w, dense_velocity_weight_s=0.0, grf_horizontal_share=share
         )
-        residual = weighted.residual(x)
-        # Zero weight is the old residual exactly; a weight appends w·(F − F_ref)/(m·g).
+        residual = _problem(body, stride, trial, tuned, weights).residual(x)
+        # Zero weight is the old residual exactly; a weight appends w·(F − F_ref)/(m·g),
+        # its x component times the horizontal share.
         np.testing.assert_array_equal(residual[: old.size], old)
         tail = residual[old.size :].reshape(-1, 2)
+        expected = w * (simulated - measured) / body_weight_N * [share, 1.0]
         # Interpolation at the samples (frac vs np.interp on times): rounding, 1e-10 of 1 BW.
-        np.testing.assert_allclose(
-            tail, w * (simulated - measured) / body_weight_N, rtol=0.0, atol=1e-10
-        )
+        np.testing.assert_allclose(tail, expected, rtol=0.0, atol=1e-10)
     zero = _problem(body, stride, trial, tuned, NONE)
     np.testing.assert_array_equal(zero.residual(x), old)
 

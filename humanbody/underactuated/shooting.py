@@ -102,6 +102,8 @@ class ResidualWeights:
             [s], each step's residual further scaled by √(h/Δt) (h the step, Δt the
             reference's mean sample spacing) so that a smooth error weighs as it would on the
             samples: what sees a spike between two samples; 0 leaves it out.
+        grf_horizontal_share: The reaction's horizontal component's weight relative to the
+            vertical one's, >= 0.
 
     Examples:
         >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
@@ -115,6 +117,7 @@ class ResidualWeights:
     height_weight_per_m: float = 0.0
     grf_weight_per_bw: float = 1.5
     dense_velocity_weight_s: float = 0.1
+    grf_horizontal_share: float = 1.0
 
     def __post_init__(self) -> None:
         for name, unit in (
@@ -123,6 +126,7 @@ class ResidualWeights:
             ("height_weight_per_m", "rad/m"),
             ("grf_weight_per_bw", "rad/BW"),
             ("dense_velocity_weight_s", "s"),
+            ("grf_horizontal_share", ""),
         ):
             object.__setattr__(self, name, nonnegative_float(name, getattr(self, name), unit))
 
@@ -588,14 +592,19 @@ class ShootingProblem:
             parts.append(w.height_weight_per_m * (q[:, 1] - self.target_height[rows]))
         if self.grf_in_residual:
             force = self.at_samples(force_steps_N, rows)
-            scale = w.grf_weight_per_bw / self.body_weight_N
-            parts.append(scale * (force - self.target_force_N[rows]).ravel())
+            scale = self._grf_scale()
+            parts.append((scale * (force - self.target_force_N[rows])).ravel())
         if w.dense_velocity_weight_s:
             last = self._last_step(steps) + 1
             scale = w.dense_velocity_weight_s * self.dense_scale
             error = v_steps[:last, self.iv] - self.target_v_steps[:last]
             parts.append(scale * error.ravel())
         return np.concatenate(parts)
+
+    def _grf_scale(self) -> np.ndarray:
+        """The reaction term's weight per component (x, y) [rad/N]."""
+        w = self.weights
+        return np.array([w.grf_horizontal_share, 1.0]) * w.grf_weight_per_bw / self.body_weight_N
 
     def _last_step(self, steps: int | None) -> int:
         return self.steps if steps is None else min(steps, self.steps)
@@ -751,8 +760,8 @@ class ShootingProblem:
 
             parts.append(w.height_weight_per_m * ((1.0 - f) * height(low) + f * height(high)))
         if self.grf_in_residual:
-            scale = w.grf_weight_per_bw / self.body_weight_N
-            parts.append(scale * interpolated(run.dforce_dp).reshape(n_rows * 2, -1))
+            scale = self._grf_scale()[:, None]
+            parts.append((scale * interpolated(run.dforce_dp)).reshape(n_rows * 2, -1))
         if w.dense_velocity_weight_s:
             last = self._last_step(steps) + 1
             dense = run.dv_dp[:last][:, self.iv]
