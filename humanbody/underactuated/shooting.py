@@ -5,9 +5,12 @@ on one reference motion: the initial state, the contact body, the targets at the
 samples inside the interval, and the layout of the parameter vector (step levels, then each
 spring's k, d, θ₀, with bounds and a scale). Its residuals are
 
-    r = [θ − θ_ref, w_t·(φ − φ_ref), w_v·(θ̇ − θ̇_ref), w_v·w_t·(φ̇ − φ̇_ref), w_h·(y − y_ref)]
+    r = [θ − θ_ref, w_t·(φ − φ_ref), w_v·(θ̇ − θ̇_ref), w_v·w_t·(φ̇ − φ̇_ref), w_h·(y − y_ref),
+         w_g·(F − F_ref)/(m·g)]
 
-over the joint angles θ, the trunk pitch φ and (optionally) the pelvis height y, with the
+over the joint angles θ, the trunk pitch φ, (optionally) the pelvis height y and
+(optionally) the ground reaction F (world x and y, the total on the feet with contact points,
+against the trial's measured one on the same feet, in body weights m·g), with the
 weights of [`ResidualWeights`][humanbody.underactuated.shooting.ResidualWeights]. The fit
 ([`fit_underactuated`][humanbody.underactuated.fit.fit_underactuated]) minimises them; the
 metrics ([`compute_tracking_metrics`][humanbody.underactuated.metrics.compute_tracking_metrics])
@@ -41,12 +44,18 @@ from .._validate import nonnegative_float, one_of, positive_float
 from ..contact.params import ContactParams
 from ..dynamics.batch import compute_batch_dynamics, simulate_batch
 from ..dynamics.forward import INTEGRATORS, PassiveJoint, SimulationResult, simulate
-from ..dynamics.sensitivity import simulate_sensitivity
+from ..dynamics.sensitivity import compute_acceleration_derivatives, simulate_sensitivity
 from ..exceptions import InputError, SimulationError
-from ..model.load import BodyModel
+from ..model.load import GRAVITY_M_S2, BodyModel
 from ..trial.record import Trial
 from ..trial.trajectory import Trajectory
-from .config import DEFAULT_DT_S, StepActuated, UnderactuatedConfig, UnderactuatedParams
+from .config import (
+    DEFAULT_DT_S,
+    PassiveElastic,
+    StepActuated,
+    UnderactuatedConfig,
+    UnderactuatedParams,
+)
 from .contact import build_contact_body, sole_offsets_array
 from .drives import (
     UniformTable,
@@ -55,7 +64,12 @@ from .drives import (
     build_torque_derivatives,
     trunk_pd_hips,
 )
-from .reference import compute_pelvis_pitch_rad, state_at_cycle, trial_vertical_loads_N
+from .reference import (
+    compute_pelvis_pitch_rad,
+    state_at_cycle,
+    trial_reactions_N,
+    trial_vertical_loads_N,
+)
 
 __all__ = ["FAILED_RESIDUAL", "PARAMETER_SCALE", "ResidualWeights", "ShootingProblem"]
 
@@ -64,6 +78,9 @@ PARAMETER_SCALE = MappingProxyType(
 )
 """One unit of the search variable per kind of parameter, in its own unit (N·m, N·m/rad,
 N·m·s/rad, rad)."""
+_NEWTON_ITERATIONS = 30
+_MAX_START_SHIFT_RAD = math.radians(30.0)
+_MAX_START_DROP_M = 0.03
 FAILED_RESIDUAL = 10.0
 """Every residual of a diverged rollout [rad]: larger than any tracking error that matters."""
 
@@ -78,21 +95,38 @@ class ResidualWeights:
         trunk_weight: Of the trunk pitch and its rate, >= 0.
         height_weight_per_m: Of the pelvis height [rad/m] (1 makes 1 cm weigh as 0.01 rad);
             0 leaves it out.
+        grf_weight_per_bw: Of the ground reaction [rad per body weight] (0.1 makes 0.1 BW
+            weigh as 0.01 rad): the simulated total force on the feet with contact points
+            against the trial's measured force on the same feet, x and y; 0 leaves it out.
+        dense_velocity_weight_s: Of the joint angular velocities at every integration step
+            [s], each step's residual further scaled by √(h/Δt) (h the step, Δt the
+            reference's mean sample spacing) so that a smooth error weighs as it would on the
+            samples: what sees a spike between two samples; 0 leaves it out.
+        grf_horizontal_share: The reaction's horizontal component's weight relative to the
+            vertical one's, >= 0.
 
     Examples:
         >>> ResidualWeights(height_weight_per_m=3.0).trunk_weight
         2.0
+        >>> ResidualWeights().grf_weight_per_bw, ResidualWeights().dense_velocity_weight_s
+        (1.5, 0.1)
     """
 
     velocity_weight_s: float = 0.05
     trunk_weight: float = 2.0
     height_weight_per_m: float = 0.0
+    grf_weight_per_bw: float = 1.5
+    dense_velocity_weight_s: float = 0.1
+    grf_horizontal_share: float = 1.0
 
     def __post_init__(self) -> None:
         for name, unit in (
             ("velocity_weight_s", "s"),
             ("trunk_weight", ""),
             ("height_weight_per_m", "rad/m"),
+            ("grf_weight_per_bw", "rad/BW"),
+            ("dense_velocity_weight_s", "s"),
+            ("grf_horizontal_share", ""),
         ):
             object.__setattr__(self, name, nonnegative_float(name, getattr(self, name), unit))
 
@@ -130,6 +164,11 @@ class ShootingProblem:
         dt_s: Integration step [s].
         integrator: ``"semi-implicit-euler"`` or ``"rk4"``.
         weights: The residual weights.
+        consistent_start: Start each rollout from a consistent initial state
+            ([`initial_state`][humanbody.underactuated.shooting.ShootingProblem.initial_state]):
+            the root's height moved so that the initial vertical contact force is the
+            measured one, and the stance ankle's angle so that its initial acceleration is
+            the reference's; it does nothing on a stride config.
 
     Attributes:
         sim_body: The body with the contact points of ``config.contact_sides``.
@@ -137,7 +176,8 @@ class ShootingProblem:
         t0_s: The trajectory's time at ``config.start_pct`` [s].
         duration_s: The interval's duration [s].
         steps: Integration steps over the interval.
-        q0: The initial configuration (the reference at ``start_pct``), (nq,).
+        q0: The reference configuration at ``start_pct``, (nq,) (a rollout's start but for
+            the consistent start's ankle angle).
         v0: The initial velocity, (nv,).
         samples: The trajectory's samples inside the interval, (m,).
         roles: The configuration's roles in order.
@@ -163,8 +203,11 @@ class ShootingProblem:
         dt_s: float = DEFAULT_DT_S,
         integrator: str = "semi-implicit-euler",
         weights: ResidualWeights | None = None,
+        consistent_start: bool = False,
     ):
         _check_inputs(body, trajectory, config, contact)
+        if not isinstance(consistent_start, bool):
+            raise InputError(f"consistent_start must be a bool, got {consistent_start!r}")
         self.dt_s = positive_float("dt_s", dt_s, "s")
         self.integrator = one_of("integrator", integrator, INTEGRATORS)
         self.weights = weights if weights is not None else ResidualWeights()
@@ -178,6 +221,22 @@ class ShootingProblem:
         self._place_interval()
         self._set_targets()
         self._layout()
+        self.start_roles = tuple(
+            role
+            for role in self.roles
+            if consistent_start
+            and not config.is_stride
+            and role == "stance_ankle"
+            and isinstance(config.joints[role], PassiveElastic)
+        )
+        self.start_q = self._loaded_start() if self.start_roles else self.q0
+        pct = np.asarray(trajectory.cycle_pct, dtype=float)
+        self.start_acceleration = np.array(
+            [
+                np.interp(config.start_pct, pct, trajectory.a[:, self.iv[self.roles.index(r)]])
+                for r in self.start_roles
+            ]
+        )
 
     # --- set-up --------------------------------------------------------------------------
 
@@ -210,6 +269,8 @@ class ShootingProblem:
         u = np.clip(sample_t / dt_s, 0.0, self.steps)
         self.index = np.minimum(np.floor(u).astype(int), self.steps - 1)
         self.frac = (u - self.index)[:, None]
+        # The dense velocity term's scale √(h/Δt) over the samples' mean spacing.
+        self.dense_scale = math.sqrt(dt_s * (self.samples.size - 1) / float(np.ptp(sample_t)))
 
     def _set_targets(self) -> None:
         """The reference at the samples and the trunk PD's reference over time."""
@@ -219,12 +280,26 @@ class ShootingProblem:
         self.iq = [body.q_index(self.joint_names[r]) for r in self.roles]
         self.iv = [body.v_index(self.joint_names[r]) for r in self.roles]
         pitch = compute_pelvis_pitch_rad(trajectory)
+        traj_t = np.asarray(trajectory.time_s, dtype=float) - self.t0_s
         self.target_q = trajectory.q[self.samples][:, self.iq]
         self.target_v = trajectory.v[self.samples][:, self.iv]
         self.target_pitch = pitch[self.samples]
         self.target_rate = trajectory.v[self.samples, 2]
         self.target_height = trajectory.q[self.samples, 1]
-        traj_t = np.asarray(trajectory.time_s, dtype=float) - self.t0_s
+        step_t = np.arange(self.steps + 1) * self.dt_s
+        self.target_v_steps = np.column_stack(
+            [np.interp(step_t, traj_t, trajectory.v[:, i]) for i in self.iv]
+        )
+        self.body_weight_N = body.body_mass_kg * GRAVITY_M_S2
+        reactions = trial_reactions_N(self.trial, trajectory)
+        self.target_force_N = (
+            None
+            if reactions is None
+            else sum(reactions[side][self.samples] for side in config.contact_sides)
+        )
+        self.grf_in_residual = bool(self.weights.grf_weight_per_bw) and (
+            self.target_force_N is not None
+        )
         self.pitch_table = UniformTable(traj_t, pitch)
         self.rate_table = UniformTable(traj_t, trajectory.v[:, 2])
         self.gates = self._stance_gates(traj_t)
@@ -358,13 +433,123 @@ class ShootingProblem:
         steps = self.steps if steps is None else steps
         return simulate(
             self.sim_body,
-            self.q0,
+            self.initial_state(params)[0],
             self.v0,
             steps * self.dt_s,
             self.dt_s,
             contact=self.contact,
             drives=self.drives(params),
             integrator=self.integrator,
+        )
+
+    def _torque_derivatives(self, params: UnderactuatedParams, steps: int):
+        return build_torque_derivatives(
+            self.roles,
+            self.iq,
+            self.iv,
+            self.sim_body.model.nv,
+            params,
+            self.slots,
+            self.config.trunk_pd,
+            self.pd_hips,
+            self.pitch_table,
+            self.rate_table,
+            self.dt_s,
+            steps,
+            self.config.ramp_s,
+        )
+
+    def _loaded_start(self) -> np.ndarray:
+        """q₀ with the root's height moved so that the contact's initial vertical force (its
+        points touching down at the reference's q₀, v₀) is the trial's measured one at
+        ``start_pct``, by bisection within ±3 cm; q₀ unchanged without a measured reaction.
+
+        Raises:
+            InputError: No height within ±3 cm gives the measured force.
+        """
+        reactions = trial_reactions_N(self.trial, self.trajectory)
+        if reactions is None:
+            return self.q0
+        pct = np.asarray(self.trajectory.cycle_pct, dtype=float)
+        measured = sum(
+            float(np.interp(self.config.start_pct, pct, reactions[side][:, 1]))
+            for side in self.config.contact_sides
+        )
+
+        def vertical_N(shift_m: float) -> float:
+            q = self.q0.copy()
+            q[1] += shift_m
+            _, forces = compute_batch_dynamics(
+                self.sim_body, q[None], self.v0[None], np.zeros((1, self.v0.size)), self.contact
+            )
+            return float(forces[0, :, 1].sum())
+
+        low, high = -_MAX_START_DROP_M, _MAX_START_DROP_M  # more force below, less above
+        if not vertical_N(low) >= measured >= vertical_N(high):
+            raise InputError(
+                f"consistent_start: no root height within ±{_MAX_START_DROP_M * 100:g} cm of"
+                f" the reference's gives the measured {measured:.0f} N at the start: use"
+                " consistent_start=False"
+            )
+        for _ in range(60):  # 6 cm / 2⁶⁰: below rounding
+            middle = 0.5 * (low + high)
+            if vertical_N(middle) >= measured:
+                low = middle
+            else:
+                high = middle
+        q = self.q0.copy()
+        q[1] += 0.5 * (low + high)
+        return q
+
+    def initial_state(self, params: UnderactuatedParams) -> tuple[np.ndarray, np.ndarray | None]:
+        """A rollout's initial configuration and its derivative with respect to the
+        parameters.
+
+        Without ``consistent_start``: the reference's q₀, and ``None`` (it does not move).
+        With it: q₀ with the root's height of `_loaded_start` (parameter-free) and the
+        stance ankle's angle θ moved by δ so that its initial acceleration a(δ) (the first
+        step's: ABA with the drives of ``params`` and the contact of points touching down)
+        equals the reference's, by Newton's method on a(δ) − a_ref (∂a/∂θ, the joint's
+        stiffness from its spring, the contact and the body, is its slope); and dq₀/dx =
+        −(∂a/∂θ)⁻¹·∂a/∂x by the implicit function theorem (x the physical parameters, the
+        order of ``slots``). Otherwise the light foot starts far from its balance and spins
+        there within a few steps.
+
+        Returns:
+            q₀ (nq,) and dδq₀/dx (nv, p) or ``None``.
+
+        Raises:
+            SimulationError: Newton's method does not converge (a contact switch in the
+                way), or moves the joint by more than 30°.
+        """
+        if not self.start_roles:
+            return self.start_q, None
+        k = [self.roles.index(r) for r in self.start_roles]
+        iq, iv = [self.iq[i] for i in k], [self.iv[i] for i in k]
+        torques = self._torque_derivatives(params, 1)
+        q = self.start_q.copy()
+        for _ in range(_NEWTON_ITERATIONS):
+            a, da_dq, _, da_dp = compute_acceleration_derivatives(
+                self.sim_body, q, self.v0, self.contact, torques
+            )
+            slope = da_dq[np.ix_(iv, iv)]
+            try:
+                step = np.linalg.solve(slope, a[iv] - self.start_acceleration)
+            except np.linalg.LinAlgError:
+                break
+            shift = np.abs(q[iq] - self.q0[iq]).max()
+            if not np.all(np.isfinite(step)) or shift > _MAX_START_SHIFT_RAD:
+                break
+            q[iq] -= step
+            if np.abs(step).max() <= 1e-12:
+                dq0 = np.zeros((self.sim_body.model.nv, len(self.slots)))
+                dq0[iv] = -np.linalg.solve(slope, da_dp[iv])
+                return q, dq0
+        raise SimulationError(
+            f"no consistent start: the initial angles of {', '.join(self.start_roles)} found"
+            f" no balance within {math.degrees(_MAX_START_SHIFT_RAD):g}° of the reference's"
+            f" (last shifts {np.round(np.degrees(q[iq] - self.q0[iq]), 3).tolist()}°):"
+            " use consistent_start=False"
         )
 
     def rows_within(self, steps: int | None) -> np.ndarray:
@@ -383,9 +568,17 @@ class ShootingProblem:
 
     def residual_of(self, result: SimulationResult, steps: int | None = None) -> np.ndarray:
         """The residuals of a rollout (of ``steps`` steps, or the whole interval)."""
-        return self._residual_from(result.q, result.v, steps)
+        return self._residual_from(result.q, result.v, steps, result.contact_force_N.sum(axis=-2))
 
-    def _residual_from(self, q_steps: np.ndarray, v_steps: np.ndarray, steps: int | None):
+    def _residual_from(
+        self,
+        q_steps: np.ndarray,
+        v_steps: np.ndarray,
+        steps: int | None,
+        force_steps_N: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """The residuals (module docstring) of per-step records: q, v and the ground's total
+        world force on the contact points [N], (n, 2) (needed when ``grf_in_residual``)."""
         rows = self.rows_within(steps)
         q = self.at_samples(q_steps, rows)
         v = self.at_samples(v_steps, rows)
@@ -399,12 +592,33 @@ class ShootingProblem:
         ]
         if w.height_weight_per_m:
             parts.append(w.height_weight_per_m * (q[:, 1] - self.target_height[rows]))
+        if self.grf_in_residual:
+            force = self.at_samples(force_steps_N, rows)
+            scale = self._grf_scale()
+            parts.append((scale * (force - self.target_force_N[rows])).ravel())
+        if w.dense_velocity_weight_s:
+            last = self._last_step(steps) + 1
+            scale = w.dense_velocity_weight_s * self.dense_scale
+            error = v_steps[:last, self.iv] - self.target_v_steps[:last]
+            parts.append(scale * error.ravel())
         return np.concatenate(parts)
+
+    def _grf_scale(self) -> np.ndarray:
+        """The reaction term's weight per component (x, y) [rad/N]."""
+        w = self.weights
+        return np.array([w.grf_horizontal_share, 1.0]) * w.grf_weight_per_bw / self.body_weight_N
+
+    def _last_step(self, steps: int | None) -> int:
+        return self.steps if steps is None else min(steps, self.steps)
 
     def n_residuals(self, steps: int | None = None) -> int:
         """The number of residuals of a rollout of ``steps`` steps."""
         per_sample = 2 * (len(self.roles) + 1) + (1 if self.weights.height_weight_per_m else 0)
-        return self.rows_within(steps).size * per_sample
+        per_sample += 2 if self.grf_in_residual else 0
+        dense = 0
+        if self.weights.dense_velocity_weight_s:
+            dense = (self._last_step(steps) + 1) * len(self.iv)
+        return self.rows_within(steps).size * per_sample + dense
 
     def residual(self, x_scaled: np.ndarray, steps: int | None = None) -> np.ndarray:
         """The residuals of a scaled parameter vector; ``FAILED_RESIDUAL`` everywhere when the
@@ -466,7 +680,7 @@ class ShootingProblem:
         )
         result = simulate_batch(
             self.sim_body,
-            np.tile(self.q0, (n, 1)),
+            np.stack([self.initial_state(p)[0] for p in params]),
             np.tile(self.v0, (n, 1)),
             steps * self.dt_s,
             self.dt_s,
@@ -474,7 +688,8 @@ class ShootingProblem:
             torques=torques,
             num_threads=num_threads,
         )
-        return [self._residual_from(result.q[i], result.v[i], steps) for i in range(n)]
+        forces = result.contact_force_N.sum(axis=-2)
+        return [self._residual_from(result.q[i], result.v[i], steps, forces[i]) for i in range(n)]
 
     # --- exact Jacobians -----------------------------------------------------------------
 
@@ -499,31 +714,18 @@ class ShootingProblem:
         x_phys = np.asarray(x_scaled, dtype=float) * self.scale
         params = self.params_from(x_phys)
         steps = self.steps if steps is None else steps
-        torques = build_torque_derivatives(
-            self.roles,
-            self.iq,
-            self.iv,
-            self.sim_body.model.nv,
-            params,
-            self.slots,
-            self.config.trunk_pd,
-            self.pd_hips,
-            self.pitch_table,
-            self.rate_table,
-            self.dt_s,
-            steps,
-            self.config.ramp_s,
-        )
+        torques = self._torque_derivatives(params, steps)
         try:
+            q0, dq0_dp = self.initial_state(params)
             run = simulate_sensitivity(
-                self.sim_body, self.q0, self.v0, steps * self.dt_s, self.dt_s, self.contact,
-                torques, self.integrator,
+                self.sim_body, q0, self.v0, steps * self.dt_s, self.dt_s, self.contact,
+                torques, self.integrator, dq0_dp,
             )  # fmt: skip
         except SimulationError as error:
             self.last_divergence = str(error)
             n = self.n_residuals(steps)
             return np.full(n, FAILED_RESIDUAL), np.zeros((n, len(self.slots)))
-        residual = self._residual_from(run.q, run.v, steps)
+        residual = self._residual_from(run.q, run.v, steps, run.contact_force_N)
         return residual, self._residual_derivative(run, steps) * self.scale
 
     def _residual_derivative(self, run, steps: int | None) -> np.ndarray:
@@ -560,4 +762,12 @@ class ShootingProblem:
                 return run.q[k, 3:4] * run.dq_dp[k, 0] + run.q[k, 2:3] * run.dq_dp[k, 1]
 
             parts.append(w.height_weight_per_m * ((1.0 - f) * height(low) + f * height(high)))
+        if self.grf_in_residual:
+            scale = self._grf_scale()[:, None]
+            parts.append((scale * interpolated(run.dforce_dp)).reshape(n_rows * 2, -1))
+        if w.dense_velocity_weight_s:
+            last = self._last_step(steps) + 1
+            dense = run.dv_dp[:last][:, self.iv]
+            scale = w.dense_velocity_weight_s * self.dense_scale
+            parts.append(scale * dense.reshape(last * len(self.iv), -1))
         return np.concatenate(parts)
