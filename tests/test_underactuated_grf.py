@@ -313,3 +313,37 @@ def test_the_fits_default_weights_have_the_reaction_in_single_support_only(body,
     assert (
         _problem(body, stride, None, None, None, trial, options, options.weights).weights == chosen
     )
+
+
+def test_the_objective_flags_reach_the_fit_and_the_json(capsys):
+    """--grf-weight, --dense-velocity-weight and --no-consistent-start are the weights and
+    start the fit used (``params.objective``); without them, the fit's defaults; a negative
+    weight is a one-line error naming the field."""
+    import json
+
+    from humanbody.cli import simulate as cli_simulate
+    from humanbody.underactuated import UnderactuatedConfig, default_weights
+
+    quick = ["--json", "--starts", "1", "--max-iterations", "1", "--levels", "4"]
+    flags = ["--grf-weight", "0.25", "--dense-velocity-weight", "0", "--no-consistent-start"]
+    assert cli_simulate.main(quick + flags) == 0
+    objective = json.loads(capsys.readouterr().out)["params"]["objective"]
+    assert objective["grf_weight_per_bw"] == 0.25
+    assert objective["dense_velocity_weight_s"] == 0.0
+    assert objective["consistent_start"] is False
+    # The fit itself uses them: the same one-evaluation fit with the reaction weighed 40
+    # times more ends at a larger cost (equal costs: the weight never reached the fit).
+    assert cli_simulate.main(quick + flags[2:] + ["--grf-weight", "10"]) == 0
+    heavier = json.loads(capsys.readouterr().out)["params"]
+    assert cli_simulate.main(quick + flags) == 0
+    lighter = json.loads(capsys.readouterr().out)["params"]
+    assert heavier["cost"] > 2.0 * lighter["cost"]
+    assert cli_simulate.main(quick) == 0
+    objective = json.loads(capsys.readouterr().out)["params"]["objective"]
+    default = default_weights(UnderactuatedConfig())
+    assert objective["grf_weight_per_bw"] == default.grf_weight_per_bw > 0.0
+    assert objective["dense_velocity_weight_s"] == default.dense_velocity_weight_s > 0.0
+    assert objective["consistent_start"] is True
+    assert cli_simulate.main(["--grf-weight", "-1", "--max-iterations", "1"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "grf_weight_per_bw" in err and "-1" in err

@@ -150,6 +150,35 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " foot's ground reaction) as a per-sample table",
     )
     parser.add_argument("--force", action="store_true", help="overwrite an existing --csv file")
+    _add_objective_arguments(parser)
+
+
+def _add_objective_arguments(parser: argparse.ArgumentParser) -> None:
+    """The flags of the fit's objective: the reaction's and dense velocities' weights, the
+    consistent start."""
+    parser.add_argument(
+        "--grf-weight",
+        type=float,
+        default=None,
+        metavar="W",
+        help="weight of the ground reaction in the fit's objective [rad per body weight]"
+        " (default 1.5 in single support, 0 on the stride; 0 with --dense-velocity-weight 0"
+        " and --no-consistent-start: the angles alone, as the paper)",
+    )
+    parser.add_argument(
+        "--dense-velocity-weight",
+        type=float,
+        default=None,
+        metavar="S",
+        help="weight of the joint velocities at every step [s] (default 0.1 in single"
+        " support, 0 on the stride)",
+    )
+    parser.add_argument(
+        "--no-consistent-start",
+        action="store_true",
+        help="start from the reference's state as it is (default: the stance foot loaded"
+        " with the measured force and its ankle balanced)",
+    )
 
 
 def build_simulate_options(args: argparse.Namespace) -> SimulateOptions:
@@ -174,6 +203,9 @@ def build_simulate_options(args: argparse.Namespace) -> SimulateOptions:
         csv_path=args.csv,
         force=args.force,
         ramp_s=None if args.ramp_ms is None else 1e-3 * args.ramp_ms,
+        grf_weight_per_bw=args.grf_weight,
+        dense_velocity_weight_s=args.dense_velocity_weight,
+        consistent_start=not args.no_consistent_start,
     )
 
 

@@ -20,6 +20,7 @@ Examples:
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import tempfile
@@ -39,12 +40,14 @@ from ..underactuated import (
     UPRIGHT_PELVIS_HEIGHT_M,
     FitOptions,
     PassiveElastic,
+    ResidualWeights,
     StepActuated,
     TrialWindow,
     TrunkPD,
     UnderactuatedConfig,
     UnderactuatedResult,
     build_contact_body,
+    default_weights,
     fit_underactuated,
     nominal_contact,
     trial_single_support,
@@ -96,6 +99,15 @@ class SimulateOptions:
         force: Replace an existing ``csv_path``.
         ramp_s: The ramp between two step levels [s] (``--ramp-ms``); ``None``: steps (0) for
             single support, ``STRIDE_RAMP_S`` for the stride.
+        grf_weight_per_bw: The ground reaction's weight in the fit's objective [rad per body
+            weight] (``--grf-weight``); ``None``: the fit's default
+            ([`default_weights`][humanbody.underactuated.fit.default_weights]: 1.5 in single
+            support, 0 on the stride); 0 with ``consistent_start=False`` and
+            ``dense_velocity_weight_s=0`` is the objective of the angles alone.
+        dense_velocity_weight_s: The weight of the joint velocities at every step [s]
+            (``--dense-velocity-weight``); ``None``: the fit's default.
+        consistent_start: Start each rollout with the measured load on the stance foot and its
+            ankle balanced (``--no-consistent-start`` turns it off).
 
     Examples:
         >>> SimulateOptions(stride=True).stride, SimulateOptions().dt_s
@@ -122,17 +134,25 @@ class SimulateOptions:
     csv_path: str | os.PathLike[str] | None = None
     force: bool = False
     ramp_s: float | None = None
+    grf_weight_per_bw: float | None = None
+    dense_velocity_weight_s: float | None = None
+    consistent_start: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("stride", "trunk_pd", "force"):
+        for name in ("stride", "trunk_pd", "force", "consistent_start"):
             if not isinstance(getattr(self, name), bool):
                 raise InputError(f"{name} must be True or False, got {getattr(self, name)!r}")
         object.__setattr__(self, "dt_s", positive_float("dt_s", self.dt_s, "s"))
         one_of("integrator", self.integrator, INTEGRATORS)
         if self.jacobian is not None:
             one_of("jacobian", self.jacobian, JACOBIANS)
-        if self.ramp_s is not None:
-            object.__setattr__(self, "ramp_s", nonnegative_float("ramp_s", self.ramp_s, "s"))
+        for name, unit in (
+            ("ramp_s", "s"),
+            ("grf_weight_per_bw", "rad/BW"),
+            ("dense_velocity_weight_s", "s"),
+        ):
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, nonnegative_float(name, getattr(self, name), unit))
         if self.contact is not None:
             one_of("contact", self.contact, CONTACTS)
         if self.bsip is not None:
@@ -280,6 +300,17 @@ def _contact(body, trajectory, trial, config, source):
     return contact, tuned.sole_offsets_m
 
 
+def _weights(options: SimulateOptions, config: UnderactuatedConfig) -> ResidualWeights:
+    """The fit's residual weights: its defaults for the configuration, with the reaction's
+    and the dense velocities' weights given in the options."""
+    given = {
+        name: getattr(options, name)
+        for name in ("grf_weight_per_bw", "dense_velocity_weight_s")
+        if getattr(options, name) is not None
+    }
+    return dataclasses.replace(default_weights(config), **given)
+
+
 def _finite_or_none(value):
     if isinstance(value, float) and not math.isfinite(value):
         return None
@@ -403,7 +434,10 @@ def run_simulation(
         trajectory = winter_stride_trajectory(body, load_winter())
     source = options.contact or ("fitted" if trial is None else "nominal")
     contact, offsets = _contact(body, trajectory, trial, config, source)
+    weights = _weights(options, config)
     fit_options = FitOptions(
+        weights=weights,
+        consistent_start=options.consistent_start,
         dt_s=options.dt_s,
         integrator=options.integrator,
         jacobian=options.jacobian,
@@ -425,6 +459,10 @@ def run_simulation(
         [] if plots is None else _write_plots(options, plots, result, body, trajectory, trial)
     )
     params = _params_document(options, config, contact, source, offsets, result, window, bsip)
+    params["objective"] = {
+        **dataclasses.asdict(weights),
+        "consistent_start": options.consistent_start,
+    }
     metrics = {k: _finite_or_none(v) for k, v in result.metrics.items()}
     metrics["upright_min_height_m"] = UPRIGHT_PELVIS_HEIGHT_M
     metrics["fit_wall_s"] = result.wall_time_s

@@ -32,7 +32,7 @@ from .config import (
 )
 from .contact import build_contact_body, nominal_contact
 from .evaluator import JacobianEvaluator
-from .fit import FitOptions, evaluate_underactuated, fit_underactuated
+from .fit import FitOptions, default_weights, evaluate_underactuated, fit_underactuated
 from .metrics import UPRIGHT_PELVIS_HEIGHT_M, compute_tracking_metrics
 from .reference import state_at_cycle
 from .result import UnderactuatedResult
@@ -57,6 +57,7 @@ __all__ = [
     "UnderactuatedResult",
     "build_contact_body",
     "compute_tracking_metrics",
+    "default_weights",
     "evaluate_underactuated",
     "fit_underactuated",
     "nominal_contact",

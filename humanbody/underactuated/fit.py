@@ -58,7 +58,7 @@ from .reference import resolve_trial
 from .result import UnderactuatedResult, build_result
 from .shooting import FAILED_RESIDUAL, PARAMETER_SCALE, ResidualWeights, ShootingProblem
 
-__all__ = ["FitOptions", "evaluate_underactuated", "fit_underactuated"]
+__all__ = ["FitOptions", "default_weights", "evaluate_underactuated", "fit_underactuated"]
 
 
 @dataclass(frozen=True)
@@ -174,9 +174,7 @@ def _problem(
             sole_offsets_m=sole_offsets_m,
         )
     if weights is None:
-        weights = ResidualWeights()
-        if config.is_stride:
-            weights = ResidualWeights(grf_weight_per_bw=0.0, dense_velocity_weight_s=0.0)
+        weights = default_weights(config)
     return ShootingProblem(
         body,
         trajectory,
@@ -189,6 +187,22 @@ def _problem(
         weights=weights,
         consistent_start=options.consistent_start,
     )
+
+
+def default_weights(config: UnderactuatedConfig) -> ResidualWeights:
+    """The fit's residual weights when none are given: ``ResidualWeights()`` in single
+    support; on a stride without the ground reaction and the dense velocities, which there
+    cost the angles more than they gain (``docs/forward.md``).
+
+    Examples:
+        >>> default_weights(UnderactuatedConfig()).grf_weight_per_bw
+        1.5
+        >>> default_weights(UnderactuatedConfig.stride()).grf_weight_per_bw
+        0.0
+    """
+    if config.is_stride:
+        return ResidualWeights(grf_weight_per_bw=0.0, dense_velocity_weight_s=0.0)
+    return ResidualWeights()
 
 
 def evaluate_underactuated(
