@@ -230,6 +230,13 @@ def _simulation_section(simulate: dict) -> ReportSection:
         ),
         _row(m, "grf_horizontal_r", "stance foot's horizontal reaction r"),
         _row(m, "grf_horizontal_rmse_bw", "stance foot's horizontal reaction RMSE [BW]"),
+        _row(
+            m,
+            "velocity_excess_max_rad_s",
+            "largest joint velocity error at any step [rad/s]",
+            "≤ 2",
+            check=lambda v: _at_most(v, 2.0),
+        ),
     ]
     rows.append(_row(m, "steps", "simulation steps"))
     return ReportSection(
