@@ -57,6 +57,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         " (default 4)",
     )
     parser.add_argument(
+        "--correction-jacobian",
+        choices=("exact", "finite-difference"),
+        default="exact",
+        help="the path-corrected model's least-squares Jacobian: exact (default, for the"
+        " contact sets of each iterate) or finite-difference (scipy's forward differences)",
+    )
+    parser.add_argument(
         "--tradeoff",
         type=unit_weights,
         default=None,
@@ -77,6 +84,7 @@ def tune_options(args: argparse.Namespace):
         tradeoff=args.tradeoff,
         contact_model=args.contact_model,
         correction_starts=args.correction_starts,
+        correction_jacobian=args.correction_jacobian,
     )
 
 

@@ -45,6 +45,7 @@ if TYPE_CHECKING:
 __all__ = [
     "BSIP_CHOICES",
     "CONTACT_MODELS",
+    "CORRECTION_JACOBIANS",
     "LEFT_FOOT_CHOICES",
     "StageOptions",
     "TuneOptions",
@@ -66,6 +67,10 @@ CONTACT_MODELS = ("linear", "path-corrected")
 (``"params"``, ``"metrics"``), or with it the path-corrected model
 ([`fit_corrected_contact`][humanbody.tuning.corrected.fit_corrected_contact]) under the
 document's ``"contact_model"`` key."""
+CORRECTION_JACOBIANS = ("exact", "finite-difference")
+"""The path-corrected model's least-squares Jacobians, those of
+[`JACOBIANS`][humanbody.tuning.path_correction.JACOBIANS] (named here too: the command line
+imports no tuning module before it runs)."""
 
 
 def _int_at_least(field: str, value: object, low: int) -> int:
@@ -146,6 +151,8 @@ class TuneOptions(StageOptions):
             with Winter's stride).
         correction_starts: Starts (>= 1) of the path-corrected model's correction fit, the
             lowest objective kept (each about 4 s on Winter's stride).
+        correction_jacobian: The Jacobian of the correction's least squares
+            ([`CORRECTION_JACOBIANS`][humanbody.pipeline.tune.CORRECTION_JACOBIANS]).
     """
 
     fit_x_offsets: bool = True
@@ -154,10 +161,12 @@ class TuneOptions(StageOptions):
     tradeoff: Sequence[float] | None = None
     contact_model: str = "linear"
     correction_starts: int = 4
+    correction_jacobian: str = "exact"
 
     def __post_init__(self) -> None:
         super().__post_init__()
         one_of("contact_model", self.contact_model, CONTACT_MODELS)
+        one_of("correction_jacobian", self.correction_jacobian, CORRECTION_JACOBIANS)
         _int_at_least("correction_starts", self.correction_starts, 1)
         _int_at_least("n_starts", self.n_starts, 1)
         _int_at_least("seed", self.seed, 0)
@@ -171,8 +180,12 @@ class TuneOptions(StageOptions):
         """The [`CorrectedContactOptions`][humanbody.tuning.corrected.CorrectedContactOptions]
         of the path-corrected model."""
         from ..tuning.corrected import CorrectedContactOptions
+        from ..tuning.path_correction import PathCorrectionOptions
 
-        return CorrectedContactOptions(correction_starts=self.correction_starts)
+        return CorrectedContactOptions(
+            correction=PathCorrectionOptions(jacobian=self.correction_jacobian),
+            correction_starts=self.correction_starts,
+        )
 
     def fit_options(self) -> dict:
         """The keyword arguments of [`fit_contact`][humanbody.tuning.fit.fit_contact]."""
@@ -335,6 +348,7 @@ def _corrected_document(fit, metrics: dict, start_metrics: dict | None, options=
             "regularization": bounds.regularization,
             "correction_starts": options.correction_starts,
             "optimizer": bounds.method,
+            "jacobian": bounds.jacobian,
         },
         "params": {
             "K_x_N_per_m": fit.params.K_x_N_per_m,
@@ -424,7 +438,7 @@ def _trial_corrected_documents(trial: Trial, body: BodyModel, options) -> tuple[
 
     # The constants carried over fit from one start: the depths' search is slow (76
     # variables) and its spread is not what the cross-validation measures.
-    carried = CorrectedContactOptions(correction_starts=1)
+    carried = CorrectedContactOptions(correction=options.correction, correction_starts=1)
 
     reference = trial_reference(trial)
     kin = compute_stride_kinematics(body, trial.trajectory, **_inverse_options(trial))

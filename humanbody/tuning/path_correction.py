@@ -56,10 +56,12 @@ from scipy.optimize import least_squares
 from .._validate import float_in_range, nonnegative_float, one_of, positive_float
 from ..dynamics.stride_kinematics import FOOT_SIDES, StrideKinematics
 from ..exceptions import InputError
+from .path_jacobian import geometry_tangent, projection_tangent, rows_tangent
 from .problem import ContactFitProblem
 
 __all__ = [
     "CHANNELS",
+    "JACOBIANS",
     "METHODS",
     "SOLE_DEPTH_RANGE_M",
     "PathCorrection",
@@ -77,6 +79,10 @@ costs 1e-2², as much as a 1 % BW error of every reaction."""
 METHODS = ("lm", "trf")
 """The optimisers of the correction: Levenberg-Marquardt with the bounds as a penalty, or
 scipy's bounded trust region (``"trf"``) on the bounds themselves."""
+JACOBIANS = ("exact", "finite-difference")
+"""The Jacobians of the correction's least squares: the exact derivative for the contact
+sets of the point
+([`path_jacobian`][humanbody.tuning.path_jacobian]), or scipy's forward differences."""
 CHANNELS = ("x", "y", "pitch")
 """The corrected coordinates of a foot's SCS: its origin's world x and y, and its pitch."""
 SOLE_DEPTH_RANGE_M = 0.03
@@ -141,6 +147,9 @@ class PathCorrectionOptions:
             cost's steps; a smooth problem takes a smaller one. (A step of 1 % of the
             bounds at every z instead stops early, at twice the cost, on Winter's stride.)
         method: The optimiser ([`METHODS`][humanbody.tuning.path_correction.METHODS]).
+        jacobian: The least squares' Jacobian
+            ([`JACOBIANS`][humanbody.tuning.path_correction.JACOBIANS]); ``difference_step``
+            serves ``"finite-difference"`` only.
 
     Examples:
         >>> options = PathCorrectionOptions()
@@ -159,6 +168,7 @@ class PathCorrectionOptions:
     max_evaluations: int = 60
     difference_step: float = 1e-2
     method: str = "lm"
+    jacobian: str = "exact"
 
     def __post_init__(self) -> None:
         for name, least in (("n_nodes", 4), ("max_evaluations", 1)):
@@ -180,6 +190,7 @@ class PathCorrectionOptions:
         if self.difference_step == 0.0:
             raise InputError("difference_step must be in (0, 0.1], got 0")
         one_of("method", self.method, METHODS)
+        one_of("jacobian", self.jacobian, JACOBIANS)
 
     @property
     def bounds(self) -> np.ndarray:
@@ -249,6 +260,14 @@ def _path_bases(kin: StrideKinematics, n_nodes: int) -> tuple:
     return basis, rate, basis_samples, duration
 
 
+def _shifts(coefficients: np.ndarray, bases: tuple) -> tuple:
+    """A foot's correction (…, n_contact, 3) and its rate on the contact motion's samples,
+    and the correction on the motion's samples, from its coefficients (…, n_nodes, 3)."""
+    basis, rate, basis_samples, duration = bases
+    c = np.asarray(coefficients, dtype=float)
+    return basis @ c, rate @ c / duration, basis_samples @ c
+
+
 def correct_problem_motion(
     problem: ContactFitProblem,
     kin: StrideKinematics,
@@ -272,12 +291,10 @@ def correct_problem_motion(
         The contact motion per foot, the left foot's applied motion, and per foot the
         correction at the motion's samples (…, n, 3).
     """
-    basis, rate, basis_samples, duration = _path_bases(kin, n_nodes) if bases is None else bases
+    bases = _path_bases(kin, n_nodes) if bases is None else bases
     contact, per_sample = {}, {}
     for side in FOOT_SIDES:
-        c = np.asarray(coefficients[side], dtype=float)
-        shift, shift_rate = basis @ c, rate @ c / duration
-        per_sample[side] = basis_samples @ c
+        shift, shift_rate, per_sample[side] = _shifts(coefficients[side], bases)
         m = kin.contact_motion[side]
         pitch = np.asarray(m.pitch_rad) + shift[..., 2]
         contact[side] = (
@@ -311,6 +328,111 @@ def _difference_steps(z: np.ndarray, relative_step: float) -> np.ndarray:
     h = relative_step * sign * np.abs(z)
     h = np.where((z + h) - z == 0.0, _SQRT_EPS * sign * np.maximum(1.0, np.abs(z)), h)
     return (z + h) - z
+
+
+class _Objective:
+    """The least squares of ``fit_path_correction`` on one problem: the residuals of a batch
+    of search variables z (the correction over its bounds, then with ``fixed_kd`` the sole
+    depths over ``SOLE_DEPTH_RANGE_M``) and their Jacobian, exact or by differences."""
+
+    def __init__(self, problem, kin, local, options, fixed_kd) -> None:
+        self.problem, self.kin, self.local, self.options = problem, kin, local, options
+        self.fixed_kd = fixed_kd
+        self.n, self.bounds = options.n_nodes, options.bounds
+        self.size = 2 * self.n * 3
+        self.n_depths = 0 if fixed_kd is None else 4
+        self.total = self.size + self.n_depths
+        self.ridge = math.sqrt(options.regularization / self.size)
+        self.bases = _path_bases(kin, self.n)
+
+    def unpack(self, z: np.ndarray) -> tuple[dict, np.ndarray]:
+        """Coefficients per foot (C, n, 3) and sole points ((4, 2), or (C, 4, 2) when
+        fitted) of a batch of search variables (C, total)."""
+        c = z[:, : self.size].reshape(-1, 2, self.n, 3) * self.bounds
+        points = self.local
+        if self.n_depths:
+            points = np.repeat(self.local[None], z.shape[0], axis=0)
+            points[..., 1] += z[:, self.size :] * SOLE_DEPTH_RANGE_M
+        return {side: c[:, i] for i, side in enumerate(FOOT_SIDES)}, points
+
+    def motion(self, z: np.ndarray) -> tuple:
+        """The sole points, the contact motion and the left foot's applied motion of z."""
+        coefficients, points = self.unpack(z)
+        contact, left_applied, _ = correct_problem_motion(
+            self.problem, self.kin, coefficients, self.n, bases=self.bases
+        )
+        return points, contact, left_applied
+
+    def geometry(self, z: np.ndarray) -> dict:
+        return self.problem.geometry(*self.motion(z))
+
+    def solve(self, geo: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """Residuals (C, m), kd (C, 4), costs (C,), the rows A (C, m, 4) and the points that
+        carry force (per foot, (C, n_rows, P))."""
+        problem = self.problem
+        if self.fixed_kd is None:
+            matrix, kd, cost, active = problem.solve_geometry_rows(geo)
+        else:
+            problem.n_evaluations += geo["right"]["touching"].shape[0]
+            active = problem.loaded(geo, self.fixed_kd)
+            matrix = problem.point_rows(geo, active, summed=True)
+            kd = np.broadcast_to(self.fixed_kd, (matrix.shape[0], 4))
+            r = matrix @ self.fixed_kd - problem.target
+            return r, kd, np.sum(r**2, axis=1), matrix, active
+        r = (matrix @ kd[..., None])[..., 0] - problem.target
+        return r, kd, cost, matrix, active
+
+    def penalties(self, z: np.ndarray) -> np.ndarray:
+        beyond = _BOUND_PENALTY * np.maximum(np.abs(z) - 1.0, 0.0)
+        return np.concatenate([self.ridge * z[:, : self.size], beyond], axis=1)
+
+    def residuals(self, z: np.ndarray) -> np.ndarray:
+        """The residual vectors of a batch of search variables (C, total) → (C, m)."""
+        return np.concatenate([self.solve(self.geometry(z))[0], self.penalties(z)], axis=1)
+
+    def difference_jacobian(self, z: np.ndarray) -> np.ndarray:
+        """scipy's forward differences (``diff_step``), every column evaluated in one
+        batch with the point itself."""
+        step = _difference_steps(z, self.options.difference_step)
+        values = self.residuals(np.vstack([z, z + np.diag(step)]))
+        return (values[1:] - values[0]).T / step
+
+    def directions(self) -> tuple[dict, tuple, np.ndarray | None]:
+        """The changes of the contact motion, of the left foot's applied motion and of the
+        sole depths per unit change of each search variable (V = total directions)."""
+        eye = np.eye(self.total)
+        unit = eye[:, : self.size].reshape(self.total, 2, self.n, 3) * self.bounds
+        d_contact, per_sample = {}, {}
+        for i, side in enumerate(FOOT_SIDES):
+            shift, rate, per_sample[side] = _shifts(unit[:, i], self.bases)
+            d_contact[side] = tuple(shift[..., j : j + 1] for j in range(3)) + tuple(
+                rate[..., j : j + 1] for j in range(3)
+            )
+        left = per_sample["left"][:, self.problem.rows]
+        d_left = tuple(left[..., j : j + 1] for j in range(3))
+        d_depth = eye[:, self.size :] * SOLE_DEPTH_RANGE_M if self.n_depths else None
+        return d_contact, d_left, d_depth
+
+    def exact_jacobian(self, z: np.ndarray) -> np.ndarray:
+        """The Jacobian at one z, (m, total): the chain of ``path_jacobian`` with the
+        contact sets, the loaded points and kd's support of z held fixed."""
+        z = z[None]
+        points, contact, left_applied = self.motion(z)
+        geo = self.problem.geometry(points, contact, left_applied)
+        r, kd, _, matrix, active = self.solve(geo)
+        d_contact, d_left, d_depth = self.directions()
+        d_geo = geometry_tangent(
+            self.problem, points, contact, left_applied, d_contact, d_left, d_depth
+        )
+        d_matrix = rows_tangent(self.problem, geo, d_geo, active)
+        if self.fixed_kd is None:
+            d_r = projection_tangent(matrix[0], kd[0], r[0], d_matrix)
+        else:
+            d_r = d_matrix @ self.fixed_kd
+        d_ridge = self.ridge * np.eye(self.size, self.total)
+        beyond = np.abs(z[0]) > 1.0
+        d_beyond = np.diag(np.where(beyond, _BOUND_PENALTY * np.sign(z[0]), 0.0))
+        return np.concatenate([d_r.T, d_ridge, d_beyond])
 
 
 def fit_path_correction(
@@ -350,57 +472,19 @@ def fit_path_correction(
         fixed_kd = np.asarray(fixed_kd, dtype=float)
         if fixed_kd.shape != (4,) or not np.all(np.isfinite(fixed_kd)) or (fixed_kd < 0).any():
             raise InputError(f"fixed_kd must be 4 finite values >= 0, got {fixed_kd!r}")
-    n, bounds = options.n_nodes, options.bounds
-    size = 2 * n * 3
-    n_depths = 0 if fixed_kd is None else 4
-    ridge = math.sqrt(options.regularization / size)
-    bases = _path_bases(kin, n)
-
-    def unpack(z: np.ndarray) -> tuple[dict, np.ndarray]:
-        """Coefficients per foot (C, n, 3) and sole points ((4, 2), or (C, 4, 2) when
-        fitted) of a batch of search variables (C, size + n_depths)."""
-        c = z[:, :size].reshape(-1, 2, n, 3) * bounds
-        points = local
-        if n_depths:
-            points = np.repeat(local[None], z.shape[0], axis=0)
-            points[..., 1] += z[:, size:] * SOLE_DEPTH_RANGE_M
-        return {side: c[:, i] for i, side in enumerate(FOOT_SIDES)}, points
-
-    def geometry(z: np.ndarray) -> dict:
-        coefficients, points = unpack(z)
-        contact, left_applied, _ = correct_problem_motion(
-            problem, kin, coefficients, n, bases=bases
-        )
-        return problem.geometry(points, contact, left_applied)
-
-    def solve(geo: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        if fixed_kd is None:
-            return problem.solve_geometry_batch(geo)
-        problem.n_evaluations += geo["right"]["touching"].shape[0]
-        matrix = problem.point_rows(geo, problem.loaded(geo, fixed_kd), summed=True)
-        r = matrix @ fixed_kd - problem.target
-        return r, np.broadcast_to(fixed_kd, (r.shape[0], 4)), np.sum(r**2, axis=1)
-
-    def residuals(z: np.ndarray) -> np.ndarray:
-        """The residual vectors of a batch of search variables (C, total) → (C, m)."""
-        beyond = _BOUND_PENALTY * np.maximum(np.abs(z) - 1.0, 0.0)
-        return np.concatenate([solve(geometry(z))[0], ridge * z[:, :size], beyond], axis=1)
-
-    def jacobian(z: np.ndarray) -> np.ndarray:
-        """scipy's forward differences (``diff_step``), every column evaluated in one
-        batch with the point itself."""
-        step = _difference_steps(z, options.difference_step)
-        values = residuals(np.vstack([z, z + np.diag(step)]))
-        return (values[1:] - values[0]).T / step
-
-    total = size + n_depths
+    objective = _Objective(problem, kin, local, options, fixed_kd)
+    jacobian = {
+        "exact": objective.exact_jacobian,
+        "finite-difference": objective.difference_jacobian,
+    }[options.jacobian]
+    total = objective.total
     start = np.zeros(total) if initial is None else np.asarray(initial, dtype=float)
     if start.shape != (total,):
         raise InputError(f"initial must have {total} values, got shape {start.shape}")
     before = problem.n_evaluations
     bounded = {} if options.method == "lm" else {"bounds": (-1.0, 1.0)}
     solution = least_squares(
-        lambda z: residuals(z[None])[0],
+        lambda z: objective.residuals(z[None])[0],
         np.clip(start, -1.0, 1.0) if bounded else start,
         jac=jacobian,
         # Counts the residual evaluations, not the Jacobian's columns.
@@ -409,13 +493,15 @@ def fit_path_correction(
         **bounded,
     )
     z = np.clip(solution.x, -1.0, 1.0)  # the bounds exactly (the penalty leaves a sliver)
-    geo = geometry(z[None])
-    _, kd, cost = solve(geo)
+    geo = objective.geometry(z[None])
+    _, kd, cost, _, _ = objective.solve(geo)
     n_evaluations = problem.n_evaluations - before
-    coefficients, points = unpack(z[None])
+    coefficients, points = objective.unpack(z[None])
     coefficients = {side: c[0] for side, c in coefficients.items()}
-    points = points[0] if n_depths else points
+    points = points[0] if objective.n_depths else points
     geo = {side: {key: value[0] for key, value in g.items()} for side, g in geo.items()}
-    per_sample = correct_problem_motion(problem, kin, coefficients, n, bases=bases)[2]
+    per_sample = correct_problem_motion(
+        problem, kin, coefficients, options.n_nodes, bases=objective.bases
+    )[2]
     correction = PathCorrection(coefficients, bool(kin.n_warmup), per_sample)
     return correction, kd[0].copy(), points, geo, float(cost[0]), n_evaluations, z

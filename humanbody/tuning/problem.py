@@ -300,14 +300,8 @@ class ContactFitProblem:
         n, depth_0 = self.vertical_exponent, self.reference_depth_m
         contact = self.contact if contact is None else contact
         for side in FOOT_SIDES:
-            ox, oy, cos, sin, vox, voy, omega = contact[side]
-            dx, dy = cos * lx - sin * ly, sin * lx + cos * ly
-            x, y = ox + dx, oy + dy
-            touching = y < 0.0
-            starts = touching.copy()
-            starts[..., 1:, :] &= ~touching[..., :-1, :]
-            sample = np.arange(x.shape[-2])[:, None]
-            start = np.maximum.accumulate(np.where(starts, sample, 0), axis=-2)
+            vox, voy, omega = contact[side][4:]
+            dx, dy, x, y, touching, start = _foot_points(contact[side], lx, ly)
             anchor = np.take_along_axis(x, start, axis=-2)
             x, y, touching = x[..., fit, :], y[..., fit, :], touching[..., fit, :]
             out[side] = {
@@ -325,11 +319,21 @@ class ContactFitProblem:
         out["left"]["py"] = oy + sin * lx + cos * ly
         return out
 
-    def point_rows(self, geo: dict, active: dict, *, summed: bool = False) -> np.ndarray:
+    def point_rows(
+        self, geo: dict, active: dict, *, summed: bool = False, offset_weight: float = 1.0
+    ) -> np.ndarray:
         """Weighted rows of every point, (…, P, n_rows, 4): A = rows.sum(-3),
         A·[K_x, D_x, K_y, D_y] ≈ target; ``active`` (per foot, (…, n_rows, P) bool) are the
         points that carry force. With ``summed``, A itself, (…, n_rows, 4): the points summed
-        before the rows are stacked (a batch of candidates at a quarter of the memory)."""
+        before the rows are stacked (a batch of candidates at a quarter of the memory).
+
+        Every row is bilinear in the regressors (ax, bx, ay, by) and (w, px, py): a force row
+        is w times a regressor, a moment row a regressor times a lever (px − w·o, py − w·o)
+        about a fixed point o; ``offset_weight`` is w, 1 for A itself. So A's derivative
+        along a change of the geometry is the rows of the regressors' change at w = 1 plus
+        those of the points' change (dpx, dpy) with the regressors at w = 0
+        ([`path_jacobian`][humanbody.tuning.path_jacobian])."""
+        w = offset_weight
         s_grf, s_moment, s_root_force, s_root_moment = self.scales
         regressors = {}
         for side in FOOT_SIDES:
@@ -347,32 +351,32 @@ class ContactFitProblem:
         s_horizontal = s_grf * np.sqrt(self.horizontal_weight)
         for side in FOOT_SIDES:
             ax, bx, ay, by = regressors[side]
-            blocks.append(row(ax, bx, None, None) * s_horizontal)
-            blocks.append(row(None, None, ay, by) * s_grf)
+            blocks.append(row(ax, bx, None, None) * (w * s_horizontal))
+            blocks.append(row(None, None, ay, by) * (w * s_grf))
         if self.moment_weight > 0.0:
             for side, (mask, _, _) in self.legs.items():
                 ax, bx, ay, by = regressors[side]
                 scale = s_moment * mask.reshape(per_row)
                 for joint in JOINTS:
                     o = self.joint_origin[side][joint]
-                    rx, ry = geo[side]["px"] - o[:, :1], geo[side]["py"] - o[:, 1:]
+                    rx, ry = geo[side]["px"] - w * o[:, :1], geo[side]["py"] - w * o[:, 1:]
                     blocks.append(row(-ry * ax, -ry * bx, rx * ay, rx * by) * scale)
         if self.root_weight > 0.0:
             force_x = force_y = moment = 0.0
             for side in FOOT_SIDES:
                 ax, bx, ay, by = regressors[side]
-                rx = geo[side]["px"] - self.root_origin[:, :1]
-                ry = geo[side]["py"] - self.root_origin[:, 1:]
-                force_x = force_x + row(ax, bx, None, None)
-                force_y = force_y + row(None, None, ay, by)
+                rx = geo[side]["px"] - w * self.root_origin[:, :1]
+                ry = geo[side]["py"] - w * self.root_origin[:, 1:]
+                force_x = force_x + w * row(ax, bx, None, None)
+                force_y = force_y + w * row(None, None, ay, by)
                 moment = moment + row(-ry * ax, -ry * bx, rx * ay, rx * by)
             blocks += [force_x * s_root_force, force_y * s_root_force, moment * s_root_moment]
         if self.cop_weight > 0.0:
             for side in FOOT_SIDES:
                 ax, bx, ay, by = regressors[side]
                 c, keep = self.cop_point[side], self.cop_rows[side][:, None]
-                rx = np.where(keep, geo[side]["px"] - c[:, :1], 0.0)
-                ry = np.where(keep, geo[side]["py"] - c[:, 1:], 0.0)
+                rx = np.where(keep, geo[side]["px"] - w * c[:, :1], 0.0)
+                ry = np.where(keep, geo[side]["py"] - w * c[:, 1:], 0.0)
                 blocks.append(row(-ry * ax, -ry * bx, rx * ay, rx * by) * self.s_cop)
         if summed:
             return np.concatenate(blocks, axis=-2)
@@ -420,6 +424,13 @@ class ContactFitProblem:
         changes (a candidate whose set has settled gives the same solution again); the
         non-negative least squares by [`batched_nnls`][humanbody.tuning.problem.batched_nnls].
         """
+        matrix, kd, cost, _ = self.solve_geometry_rows(geo)
+        return (matrix @ kd[..., None])[..., 0] - self.target, kd, cost
+
+    def solve_geometry_rows(self, geo: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, dict]:
+        """`solve_geometry_batch` with what its solution rests on: the rows A (C, n_rows, 4)
+        of the points that carry force, kd (C, 4), the costs (C,) and those points (per foot,
+        (C, n_rows, P) bool)."""
         self.n_evaluations += geo["right"]["touching"].shape[0]
         touching = {s: geo[s]["touching"] for s in FOOT_SIDES}
         matrix = self.point_rows(geo, touching, summed=True)
@@ -428,13 +439,13 @@ class ContactFitProblem:
         first[:, 2:] = batched_nnls(matrix[:, vertical, 2:], self.target[vertical])[0]
         active = self.loaded(geo, first)
         for _ in range(_MAX_CLAMP_PASSES):
-            matrix = self.point_rows(geo, active, summed=True)
+            matrix, rows_of = self.point_rows(geo, active, summed=True), active
             kd, cost = batched_nnls(matrix, self.target)
             loaded = self.loaded(geo, kd)
             if all(np.array_equal(loaded[s], active[s]) for s in FOOT_SIDES):
                 break
             active = loaded
-        return (matrix @ kd[..., None])[..., 0] - self.target, kd, cost
+        return matrix, kd, cost, rows_of
 
     @staticmethod
     def loaded(geo: dict, kd: np.ndarray) -> dict:
@@ -481,6 +492,32 @@ class ContactFitProblem:
                 moment = (rx * f[..., 1] - ry * f[..., 0]).sum(1)
                 total += np.sum((moment[keep] * self.s_cop) ** 2)
         return float(total)
+
+
+def _foot_points(motion: tuple, lx: np.ndarray, ly: np.ndarray) -> tuple:
+    """A foot's points on its contact motion: the lever (dx, dy) from the SCS origin, the
+    world (x, y), whether each touches the floor and its touchdown sample.
+
+    Args:
+        motion: A foot's contact motion in the layout of ``ContactFitProblem.contact``
+            (…, n, 1) arrays.
+        lx: The points' x in the foot SCS [m], (…, 1, P).
+        ly: Their y [m], (…, 1, P).
+
+    Returns:
+        dx, dy, x, y [m], touching (y < 0) and the sample of the current contact interval's
+        start (0 outside contact), each (…, n, P).
+    """
+    ox, oy, cos, sin = motion[:4]
+    dx, dy = cos * lx - sin * ly, sin * lx + cos * ly
+    x, y = ox + dx, oy + dy
+    touching = y < 0.0
+    starts = touching.copy()
+    starts[..., 1:, :] &= ~touching[..., :-1, :]
+    sample = np.arange(x.shape[-2])[:, None]
+    # Within an interval the latest start so far is the interval's own touchdown.
+    start = np.maximum.accumulate(np.where(starts, sample, 0), axis=-2)
+    return dx, dy, x, y, touching, start
 
 
 def _scaled_nnls(matrix: np.ndarray, target: np.ndarray) -> tuple[np.ndarray, float]:
