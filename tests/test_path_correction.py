@@ -199,14 +199,17 @@ def test_the_cop_rows_vanish_at_the_models_own_centre_of_pressure(winter):
     np.testing.assert_allclose(right, -0.01 * vertical, atol=1e-6)
 
 
-def test_a_round_trip_recovers_the_constants_and_the_correction(winter):
+@pytest.mark.parametrize("jacobian", ["exact", "finite-difference"])
+def test_a_round_trip_recovers_the_constants_and_the_correction(winter, jacobian):
     """Reactions and torques made by the law on a path corrected by a known smooth
     horizontal correction (2 mm): the fit of all three channels, started from no
     correction, finds the constants and the correction. A horizontal correction leaves the
     contact intervals as they are, so the problem is smooth in it; a vertical one or a
     pitch moves touchdowns by whole samples, steps that finite differences cannot follow
     (docs/inverse.md). A ridge of 1e-8 damps the directions the data do not see (a
-    constant shift), along which Levenberg-Marquardt otherwise wanders past the bounds."""
+    constant shift), along which Levenberg-Marquardt otherwise wanders past the bounds.
+    Both Jacobians, each with its default optimiser: the exact one in the trust region,
+    the differences in Levenberg-Marquardt."""
     _body, _trajectory, kin, tau_free, _reference = winter
     n_nodes = 6
     rng = np.random.default_rng(7)
@@ -217,7 +220,11 @@ def test_a_round_trip_recovers_the_constants_and_the_correction(winter):
     start_cost = problem.solve_local(kin.sole_points_m + OFFSETS)[0]
     # A smooth problem: a small difference step (1e-5 of a bound, 50 nm).
     options = PathCorrectionOptions(
-        n_nodes=n_nodes, regularization=1e-8, max_evaluations=40, difference_step=1e-5
+        n_nodes=n_nodes,
+        regularization=1e-8,
+        max_evaluations=40,
+        difference_step=1e-5,
+        jacobian=jacobian,
     )
     correction, kd, _, _, cost, _, _ = fit_path_correction(
         problem, kin, kin.sole_points_m + OFFSETS, options
@@ -281,6 +288,13 @@ def test_tune_reports_the_corrected_model_under_its_own_keys(monkeypatch):
     starts = model["diagnostics"]["start_costs"]
     assert len(starts) == model["objective"]["correction_starts"] == 4
     assert model["diagnostics"]["cost"] == min(starts)
+    # The Jacobian used, and its optimiser: the exact one by default, differences asked.
+    assert (model["objective"]["jacobian"], model["objective"]["optimizer"]) == ("exact", "trf")
+    options = TuneOptions(
+        n_starts=1, contact_model="path-corrected", correction_jacobian="finite-difference"
+    )
+    objective = run_tune(options).document["contact_model"]["objective"]
+    assert (objective["jacobian"], objective["optimizer"]) == ("finite-difference", "lm")
 
 
 # --- the batched evaluation of the correction's fit ------------------------------------------
@@ -368,9 +382,8 @@ def test_the_batched_jacobian_is_scipys_forward_differences(winter):
     module.least_squares = capture
     try:
         with pytest.raises(StopIteration):
-            fit_path_correction(
-                problem, kin, kin.sole_points_m + OFFSETS, PathCorrectionOptions(n_nodes=6)
-            )
+            differences = PathCorrectionOptions(n_nodes=6, jacobian="finite-difference")
+            fit_path_correction(problem, kin, kin.sole_points_m + OFFSETS, differences)
     finally:
         module.least_squares = original
     rng = np.random.default_rng(3)
@@ -512,6 +525,8 @@ def test_bad_start_options_name_the_field():
         CorrectedContactOptions(start_spread=0.0)
     with pytest.raises(InputError, match="method"):
         PathCorrectionOptions(method="nelder-mead")
+    with pytest.raises(InputError, match="correction_jacobian"):
+        TuneOptions(correction_jacobian="analytic")
     with pytest.raises(InputError, match="correction_starts"):
         TuneOptions(correction_starts=0)
     with pytest.raises(SystemExit) as exit_:  # bad usage, before any work

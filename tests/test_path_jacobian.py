@@ -189,3 +189,17 @@ def test_both_jacobians_reach_a_fit_and_the_option_names_the_field(winter):
         assert cost < start
     with pytest.raises(InputError, match="jacobian must be one of 'exact', 'finite-difference'"):
         PathCorrectionOptions(jacobian="analytic")
+
+
+def test_the_command_line_offers_the_fits_jacobians(capsys):
+    """The pipeline names the Jacobians without importing the fit: the same names; the
+    command line refuses another before any work."""
+    from humanbody.cli.main import main
+    from humanbody.pipeline.tune import CORRECTION_JACOBIANS
+    from humanbody.tuning.path_correction import JACOBIANS
+
+    assert CORRECTION_JACOBIANS == JACOBIANS
+    with pytest.raises(SystemExit) as exit_:
+        main(["tune", "--correction-jacobian", "analytic"])
+    assert exit_.value.code == 2
+    assert "'exact', 'finite-difference'" in capsys.readouterr().err

@@ -146,7 +146,10 @@ class PathCorrectionOptions:
             that a vertical correction moves, so the Jacobian sees the trend through the
             cost's steps; a smooth problem takes a smaller one. (A step of 1 % of the
             bounds at every z instead stops early, at twice the cost, on Winter's stride.)
-        method: The optimiser ([`METHODS`][humanbody.tuning.path_correction.METHODS]).
+        method: The optimiser ([`METHODS`][humanbody.tuning.path_correction.METHODS]);
+            default (``None``) the one that reaches deeper minima with ``jacobian``: the
+            bounded trust region with the exact Jacobian, Levenberg-Marquardt with
+            differences (docs/inverse.md).
         jacobian: The least squares' Jacobian
             ([`JACOBIANS`][humanbody.tuning.path_correction.JACOBIANS]); ``difference_step``
             serves ``"finite-difference"`` only.
@@ -167,7 +170,7 @@ class PathCorrectionOptions:
     regularization: float = 1e-4
     max_evaluations: int = 60
     difference_step: float = 1e-2
-    method: str = "lm"
+    method: str | None = None
     jacobian: str = "exact"
 
     def __post_init__(self) -> None:
@@ -189,8 +192,10 @@ class PathCorrectionOptions:
         )
         if self.difference_step == 0.0:
             raise InputError("difference_step must be in (0, 0.1], got 0")
-        one_of("method", self.method, METHODS)
         one_of("jacobian", self.jacobian, JACOBIANS)
+        if self.method is None:
+            object.__setattr__(self, "method", "trf" if self.jacobian == "exact" else "lm")
+        one_of("method", self.method, METHODS)
 
     @property
     def bounds(self) -> np.ndarray:
