@@ -289,7 +289,7 @@ def test_tune_reports_the_corrected_model_under_its_own_keys(monkeypatch):
     assert len(starts) == model["objective"]["correction_starts"] == 4
     assert model["diagnostics"]["cost"] == min(starts)
     # The Jacobian used, and its optimiser: the exact one by default, differences asked.
-    assert (model["objective"]["jacobian"], model["objective"]["optimizer"]) == ("exact", "trf")
+    assert (model["objective"]["jacobian"], model["objective"]["optimizer"]) == ("exact", "trf-lm")
     options = TuneOptions(
         n_starts=1, contact_model="path-corrected", correction_jacobian="finite-difference"
     )

@@ -26,15 +26,24 @@ motion.
 coefficients with the constants by variable projection: for given coefficients the sole
 points' regressors are those of [`ContactFitProblem`][humanbody.tuning.problem.ContactFitProblem]
 on the corrected path and (K_x, D_x, K_y, D_y) come from its non-negative least squares; the
-coefficients, scaled by their bounds, by Levenberg-Marquardt with forward differences, plus
-a ridge ``regularization`` · mean((c/bound)²) that keeps the correction as small as the fit
-allows. The bounds are a steep penalty on the excess, then a clip: a bounded trust region
-(and a tanh map onto the bounds) stall on the nearly collinear x and pitch channels of the
-round trip of ``tests/test_path_correction.py``, where Levenberg-Marquardt's damping does
-not; the trust region stays available (``method="trf"``; on a real walk it can reach a
-deeper minimum, slower, docs/inverse.md). The Jacobian's columns, scipy's own difference
-steps, are evaluated in one batch: the corrected paths, their geometry, the rows summed
-over the sole points and the inner problems of all the columns at once
+coefficients, scaled by their bounds, by a least squares plus a ridge ``regularization`` ·
+mean((c/bound)²) that keeps the correction as small as the fit allows. Its Jacobian
+(``jacobian``) is by default exact for the contact sets of the iterate
+([`path_jacobian`][humanbody.tuning.path_jacobian]: which points touch, their touchdown
+samples, which carry force and kd's support held fixed), or scipy's forward differences.
+The optimiser (``method``, [`METHODS`][humanbody.tuning.path_correction.METHODS]):
+Levenberg-Marquardt with the bounds as a steep penalty on the excess, then a clip; scipy's
+bounded trust region on the bounds themselves; or that trust region, then
+Levenberg-Marquardt from where it stops (the default with the exact Jacobian). With the
+exact Jacobian Levenberg-Marquardt alone stops on a kink of the piecewise-smooth objective
+(a touchdown that moves by a sample) at a higher objective, where the trust region goes on
+(docs/inverse.md); the trust region alone stalls on the nearly collinear x and pitch
+channels of the smooth round trip of ``tests/test_path_correction.py``, where
+Levenberg-Marquardt's damping does not, hence the two in turn. With differences
+Levenberg-Marquardt is the default: their 1 % step sees the trend through the objective's
+steps. The differences' columns, scipy's own steps, are evaluated in one batch: the
+corrected paths, their geometry, the rows summed over the sole points and the inner
+problems of all the columns at once
 ([`solve_geometry_batch`][humanbody.tuning.problem.ContactFitProblem.solve_geometry_batch]).
 
 Examples:
@@ -76,9 +85,10 @@ _SQRT_EPS = float(np.sqrt(np.finfo(float).eps))
 _BOUND_PENALTY = 10.0
 """Weight of the excess of a coefficient over its bound in the least squares: a 1 % excess
 costs 1e-2², as much as a 1 % BW error of every reaction."""
-METHODS = ("lm", "trf")
-"""The optimisers of the correction: Levenberg-Marquardt with the bounds as a penalty, or
-scipy's bounded trust region (``"trf"``) on the bounds themselves."""
+METHODS = ("lm", "trf", "trf-lm")
+"""The optimisers of the correction: Levenberg-Marquardt with the bounds as a penalty,
+scipy's bounded trust region (``"trf"``) on the bounds themselves, or the trust region and
+then Levenberg-Marquardt from its end (``"trf-lm"``)."""
 JACOBIANS = ("exact", "finite-difference")
 """The Jacobians of the correction's least squares: the exact derivative for the contact
 sets of the point
@@ -148,8 +158,8 @@ class PathCorrectionOptions:
             bounds at every z instead stops early, at twice the cost, on Winter's stride.)
         method: The optimiser ([`METHODS`][humanbody.tuning.path_correction.METHODS]);
             default (``None``) the one that reaches deeper minima with ``jacobian``: the
-            bounded trust region with the exact Jacobian, Levenberg-Marquardt with
-            differences (docs/inverse.md).
+            bounded trust region then Levenberg-Marquardt (``"trf-lm"``) with the exact
+            Jacobian, Levenberg-Marquardt with differences (docs/inverse.md).
         jacobian: The least squares' Jacobian
             ([`JACOBIANS`][humanbody.tuning.path_correction.JACOBIANS]); ``difference_step``
             serves ``"finite-difference"`` only.
@@ -194,7 +204,7 @@ class PathCorrectionOptions:
             raise InputError("difference_step must be in (0, 0.1], got 0")
         one_of("jacobian", self.jacobian, JACOBIANS)
         if self.method is None:
-            object.__setattr__(self, "method", "trf" if self.jacobian == "exact" else "lm")
+            object.__setattr__(self, "method", "trf-lm" if self.jacobian == "exact" else "lm")
         one_of("method", self.method, METHODS)
 
     @property
@@ -487,17 +497,19 @@ def fit_path_correction(
     if start.shape != (total,):
         raise InputError(f"initial must have {total} values, got shape {start.shape}")
     before = problem.n_evaluations
-    bounded = {} if options.method == "lm" else {"bounds": (-1.0, 1.0)}
-    solution = least_squares(
-        lambda z: objective.residuals(z[None])[0],
-        np.clip(start, -1.0, 1.0) if bounded else start,
-        jac=jacobian,
-        # Counts the residual evaluations, not the Jacobian's columns.
-        max_nfev=options.max_evaluations * (total + 1),
-        method=options.method,
-        **bounded,
-    )
-    z = np.clip(solution.x, -1.0, 1.0)  # the bounds exactly (the penalty leaves a sliver)
+    z = start
+    for method in options.method.split("-"):
+        bounded = {} if method == "lm" else {"bounds": (-1.0, 1.0)}
+        z = least_squares(
+            lambda z: objective.residuals(z[None])[0],
+            np.clip(z, -1.0, 1.0) if bounded else z,
+            jac=jacobian,
+            # Counts the residual evaluations, not the Jacobian's columns.
+            max_nfev=options.max_evaluations * (total + 1),
+            method=method,
+            **bounded,
+        ).x
+    z = np.clip(z, -1.0, 1.0)  # the bounds exactly (the penalty leaves a sliver)
     geo = objective.geometry(z[None])
     _, kd, cost, _, _ = objective.solve(geo)
     n_evaluations = problem.n_evaluations - before
