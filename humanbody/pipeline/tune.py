@@ -434,11 +434,15 @@ def _trial_corrected_documents(trial: Trial, body: BodyModel, options) -> tuple[
         fit_corrected_contact,
         fit_corrected_geometry,
     )
+    from ..tuning.path_correction import PathCorrectionOptions
     from .trial import _inverse_options, scale_contact_to_body_weight, trial_reference
 
     # The constants carried over fit from one start: the depths' search is slow (76
-    # variables) and its spread is not what the cross-validation measures.
-    carried = CorrectedContactOptions(correction=options.correction, correction_starts=1)
+    # variables) and its spread is not what the cross-validation measures. By differences:
+    # a depth moves which samples touch, which the exact Jacobian (for fixed contact sets)
+    # does not see; it lands higher there (docs/inverse.md).
+    differences = PathCorrectionOptions(jacobian="finite-difference")
+    carried = CorrectedContactOptions(correction=differences, correction_starts=1)
 
     reference = trial_reference(trial)
     kin = compute_stride_kinematics(body, trial.trajectory, **_inverse_options(trial))

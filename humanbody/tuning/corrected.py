@@ -122,8 +122,8 @@ class CorrectedContactFit:
             ([`fit_corrected_geometry`][humanbody.tuning.corrected.fit_corrected_geometry]).
         result: Inverse dynamics with the model's reactions.
         cost: The objective at the optimum (without the correction's ridge).
-        n_evaluations: Residual evaluations of the correction's least squares (the
-            Jacobians' columns included), all starts.
+        n_evaluations: Residual evaluations of the correction's least squares, all
+            starts: the differences' Jacobian columns included, one per exact Jacobian.
         wall_time_s: Wall-clock time of both stages [s].
         start_costs: The objective reached from each start of the correction's fit
             (``correction_starts``), in order; ``cost`` is the lowest.

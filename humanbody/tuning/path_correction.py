@@ -476,7 +476,8 @@ def fit_path_correction(
     Returns:
         The correction, kd = [K_x, D_x, K_y, D_y], the sole points (4, 2) [m], the geometry
         on the corrected path (``problem.geometry``'s output), the objective without the
-        ridge, the residual evaluations (Jacobian columns included) and the search
+        ridge, the residual evaluations (a differences' Jacobian counts its columns, an
+        exact Jacobian one: its solve at the point) and the search
         variables (the correction over its bounds, in [−1, 1]).
     """
     options = PathCorrectionOptions() if options is None else options
