@@ -68,14 +68,19 @@ def test_bad_correction_options_name_the_field():
 # --- the problem on Winter's stride -----------------------------------------------------------
 
 
-@pytest.fixture(scope="module")
-def winter():
+def winter_stride() -> tuple:
+    """Winter's model, stride, kinematics, right-leg torques without contact and reference."""
     gait = load_winter()
     body = load_model(winter_subject())
     trajectory = winter_stride_trajectory(body, gait)
     kin = compute_stride_kinematics(body, trajectory, left_foot="shifted_right")
     tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
     return body, trajectory, kin, tau_free, winter_reference(gait, trajectory)
+
+
+@pytest.fixture(scope="module")
+def winter():
+    return winter_stride()
 
 
 def _no_correction(n_nodes: int) -> dict:

@@ -9,36 +9,27 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_path_correction import KD, OFFSETS, winter_stride
 
-from humanbody.compare import winter_reference
 from humanbody.dynamics.inverse import compute_measured_reactions
-from humanbody.dynamics.stride_kinematics import FOOT_SIDES, compute_stride_kinematics
+from humanbody.dynamics.stride_kinematics import FOOT_SIDES
 from humanbody.exceptions import InputError
-from humanbody.io.winter import load_winter_trial, winter_stride_trajectory
+from humanbody.io.winter import load_winter_trial
 from humanbody.io.winter_tables import load_winter
-from humanbody.model.load import load_model
-from humanbody.model.subjects import winter_subject
 from humanbody.tuning.path_correction import PathCorrectionOptions, _Objective
 from humanbody.tuning.path_jacobian import projection_tangent
 from humanbody.tuning.problem import JOINTS, ContactFitProblem, LegMoments
 
-# Sole depths on Winter's foot that touch the floor (those of tests/test_fit.py).
-OFFSETS = np.array([[0.0, -0.044], [0.0, -0.040], [0.0, -0.033], [0.0, -0.029]])
-KD = np.array([3.0e4, 2.0e4, 200.0, 100.0])
 STEP = 1e-6
 """The central differences' step on the search variables (the correction over its bounds,
 of order 1: a relative step of 1e-6, 5 nm of shift)."""
 
 
 @pytest.fixture(scope="module")
-def winter():
-    gait = load_winter()
-    body = load_model(winter_subject())
-    trajectory = winter_stride_trajectory(body, gait)
-    kin = compute_stride_kinematics(body, trajectory, left_foot="shifted_right")
-    tau_free = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
-    reference = winter_reference(gait, trajectory)
-    reactions = load_winter_trial(body, gait).reactions
+def walk():
+    """Winter's stride with its measured centres of pressure and both legs' moments."""
+    body, _trajectory, kin, tau_free, reference = winter_stride()
+    reactions = load_winter_trial(body, load_winter()).reactions
     point = compute_measured_reactions(reactions, kin)[1]
     left_tau = {j: kin.tau_free[:, body.v_index(f"left_{j}")] for j in JOINTS}
     legs = {
@@ -48,9 +39,9 @@ def winter():
     return kin, tau_free, reference, point, legs
 
 
-def _problem(winter, exponent: float = 1.0) -> ContactFitProblem:
+def _problem(walk, exponent: float = 1.0) -> ContactFitProblem:
     """Every row block: reactions, both legs' moments, root residual, centre of pressure."""
-    kin, tau_free, reference, point, legs = winter
+    kin, tau_free, reference, point, legs = walk
     return ContactFitProblem(
         kin,
         reference,
@@ -111,10 +102,10 @@ RELATIVE_TOLERANCE = 1e-6
 
 @pytest.mark.parametrize("seed", range(4))
 @pytest.mark.parametrize("exponent", [1.0, 0.6])
-def test_the_exact_jacobian_is_the_residuals_derivative(winter, seed, exponent):
-    kin = winter[0]
+def test_the_exact_jacobian_is_the_residuals_derivative(walk, seed, exponent):
+    kin = walk[0]
     objective = _Objective(
-        _problem(winter, exponent),
+        _problem(walk, exponent),
         kin,
         kin.sole_points_m + OFFSETS,
         PathCorrectionOptions(n_nodes=8),
@@ -132,11 +123,11 @@ def test_the_exact_jacobian_is_the_residuals_derivative(winter, seed, exponent):
 
 
 @pytest.mark.parametrize("seed", range(3))
-def test_the_exact_jacobian_holds_with_fixed_constants_and_fitted_depths(winter, seed):
+def test_the_exact_jacobian_holds_with_fixed_constants_and_fitted_depths(walk, seed):
     """With ``fixed_kd`` the sole points' depths are variables too (4 more columns)."""
-    kin = winter[0]
+    kin = walk[0]
     objective = _Objective(
-        _problem(winter),
+        _problem(walk),
         kin,
         kin.sole_points_m + OFFSETS,
         PathCorrectionOptions(n_nodes=8),
@@ -174,12 +165,12 @@ def test_the_projection_is_the_normal_equations_derivative(seed):
     assert not projection_tangent(a, np.zeros(k), -b, d_a).any()
 
 
-def test_both_jacobians_reach_a_fit_and_the_option_names_the_field(winter):
+def test_both_jacobians_reach_a_fit_and_the_option_names_the_field(walk):
     """A few iterations of either Jacobian lower the objective from no correction; a bad
     name is refused naming the field and the valid ones."""
     from humanbody.tuning.path_correction import fit_path_correction
 
-    kin, tau_free, reference, _, _ = winter
+    kin, tau_free, reference, _, _ = walk
     problem = ContactFitProblem(kin, reference, tau_free, 0.1, 0.0)
     local = kin.sole_points_m + OFFSETS
     start = problem.solve_local(local)[0]

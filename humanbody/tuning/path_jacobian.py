@@ -90,7 +90,7 @@ def geometry_tangent(
         >>> stride = winter_stride_trajectory(body, gait)
         >>> kin = compute_stride_kinematics(body, stride, left_foot="shifted_right")
         >>> tau = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
-        >>> problem = ContactFitProblem(kin, winter_reference(gait, stride), tau, 0.0, 0.0)
+        >>> problem = ContactFitProblem(kin, winter_reference(gait, stride), tau, 0.5, 0.5)
         >>> local = problem.nominal + [0.0, -0.035]
         >>> n, n_rows = problem.contact["right"][0].shape[0], int(problem.rows.sum())
         >>> shift_y = np.ones((1, n, 1))  # both feet 1 m up: every depth falls by 1
@@ -102,6 +102,19 @@ def geometry_tangent(
         ... )
         >>> float(d["right"]["ay"].min()), float(d["right"]["ay"].max())
         (-1.0, -1.0)
+
+        The rows' derivative along the geometry itself: A at the geometry scaled by t is
+        quadratic in t, so its difference between t = 1.5 and 0.5 is exact.
+
+        >>> geo = problem.geometry(local[None])
+        >>> touching = {s: geo[s]["touching"] for s in ("right", "left")}
+        >>> def rows(t):
+        ...     keys = ("ax", "bx", "ay", "by", "px", "py")
+        ...     g = {s: {k: t * geo[s][k] for k in keys} for s in geo}
+        ...     return problem.point_rows(g, touching, summed=True)
+        >>> d_a = rows_tangent(problem, geo, geo, touching)
+        >>> bool(np.allclose(d_a, rows(1.5) - rows(0.5), rtol=1e-12, atol=0.0))
+        True
     """
     local = np.asarray(local, dtype=float)
     lx, ly = local[..., None, :, 0], local[..., None, :, 1]
@@ -163,24 +176,15 @@ def rows_tangent(
         dA, (V, n_rows, 4).
 
     Examples:
-        >>> from humanbody import load_model, load_winter, winter_reference, winter_subject
-        >>> from humanbody import winter_stride_trajectory
-        >>> from humanbody.dynamics.stride_kinematics import compute_stride_kinematics
-        >>> from humanbody.tuning.problem import JOINTS
-        >>> gait, body = load_winter(), load_model(winter_subject())
-        >>> stride = winter_stride_trajectory(body, gait)
-        >>> kin = compute_stride_kinematics(body, stride, left_foot="shifted_right")
-        >>> tau = {j: kin.tau_free[:, body.v_index(f"right_{j}")] for j in JOINTS}
-        >>> problem = ContactFitProblem(kin, winter_reference(gait, stride), tau, 0.5, 0.0)
-        >>> geo = problem.geometry((problem.nominal + [0.0, -0.035])[None])
-        >>> touching = {s: geo[s]["touching"] for s in ("right", "left")}
-        >>> d_a = rows_tangent(problem, geo, geo, touching)  # along the geometry itself
-        >>> def rows(t):  # A at the geometry scaled by t: a quadratic in t
-        ...     keys = ("ax", "bx", "ay", "by", "px", "py")
-        ...     g = {s: {k: t * geo[s][k] for k in keys} for s in geo}
-        ...     return problem.point_rows(g, touching, summed=True)
-        >>> bool(np.allclose(d_a, rows(1.5) - rows(0.5), rtol=1e-12, atol=0.0))
-        True
+        The rule on a toy row a·(p − w·o), bilinear in a and (w, p) (the chain on Winter's
+        stride runs in `geometry_tangent`'s example):
+
+        >>> row = lambda a, w, p: a * (p - w * 0.3)
+        >>> a, p, da, dp = 2.0, 1.0, 0.5, -0.25
+        >>> h = 1e-6
+        >>> central = (row(a + h * da, 1, p + h * dp) - row(a - h * da, 1, p - h * dp)) / (2 * h)
+        >>> round(row(da, 1, p) + row(a, 0, dp), 9), round(central, 9)
+        (-0.15, -0.15)
     """
     count = next(iter(d_geo.values()))["ax"].shape[0]
     spread = {}
