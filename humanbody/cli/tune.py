@@ -51,7 +51,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--correction-starts",
-        type=bounded_int(1, 20, "each start is a full correction fit, ~4 s on Winter's stride"),
+        type=bounded_int(1, 20, "each start is a full correction fit, ~2 s on Winter's stride"),
         default=4,
         help="starts of the path-corrected model's correction fit, the lowest objective kept"
         " (default 4)",

@@ -150,7 +150,7 @@ class TuneOptions(StageOptions):
             ``"path-corrected"`` also fits that model (and, for a trial, cross-validates it
             with Winter's stride).
         correction_starts: Starts (>= 1) of the path-corrected model's correction fit, the
-            lowest objective kept (each about 4 s on Winter's stride).
+            lowest objective kept (each about 2 s on Winter's stride).
         correction_jacobian: The Jacobian of the correction's least squares
             ([`CORRECTION_JACOBIANS`][humanbody.pipeline.tune.CORRECTION_JACOBIANS]).
     """
