@@ -51,10 +51,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--correction-starts",
-        type=bounded_int(1, 20, "each start is a full correction fit, ~4 s on Winter's stride"),
+        type=bounded_int(1, 20, "each start is a full correction fit, ~2 s on Winter's stride"),
         default=4,
         help="starts of the path-corrected model's correction fit, the lowest objective kept"
         " (default 4)",
+    )
+    parser.add_argument(
+        "--correction-jacobian",
+        choices=("exact", "finite-difference"),
+        default="exact",
+        help="the path-corrected model's least-squares Jacobian: exact (default, for the"
+        " contact sets of each iterate) or finite-difference (scipy's forward differences)",
     )
     parser.add_argument(
         "--tradeoff",
@@ -77,6 +84,7 @@ def tune_options(args: argparse.Namespace):
         tradeoff=args.tradeoff,
         contact_model=args.contact_model,
         correction_starts=args.correction_starts,
+        correction_jacobian=args.correction_jacobian,
     )
 
 
