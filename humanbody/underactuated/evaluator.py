@@ -38,6 +38,7 @@ Examples:
 from __future__ import annotations
 
 import multiprocessing
+import signal
 
 import numpy as np
 
@@ -45,7 +46,7 @@ from .._validate import one_of
 from ..exceptions import InputError, SimulationError
 from .shooting import FAILED_RESIDUAL, ShootingProblem
 
-__all__ = ["FD_STEP", "JACOBIANS", "JacobianEvaluator"]
+__all__ = ["FD_STEP", "JACOBIANS", "JacobianEvaluator", "forked_pool"]
 
 JACOBIANS = ("exact", "finite-difference")
 """How a Jacobian is computed: the forward sensitivity of the rollout, or forward differences."""
@@ -63,6 +64,33 @@ def _worker_init(problem: ShootingProblem) -> None:
 
 def _worker_residual(task: tuple[np.ndarray, int | None]) -> np.ndarray:
     return _WORKER["problem"].residual(*task)
+
+
+def forked_pool(n_workers: int, initializer=None, initargs: tuple = ()):
+    """A ``multiprocessing`` pool of ``n_workers`` forked processes whose SIGTERM is the
+    kernel's default (death) and which ignore Ctrl-C (the parent's to handle); each then runs
+    ``initializer(*initargs)``, if given.
+
+    Ending a pool sends SIGTERM to its workers, some of which may be waiting on its queue's
+    lock. The parent's Python handler (the command line's), inherited by fork, was seen not
+    to run there, and the pool then waited for them forever. So SIGTERM stays blocked while
+    the pool forks its workers and starts its threads (which fork the replacements): a child
+    inherits the mask, and unblocks SIGTERM only once the default action is back.
+    """
+    context = multiprocessing.get_context("fork")
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
+    try:
+        return context.Pool(n_workers, _forked_start, (initializer, initargs))
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
+
+
+def _forked_start(initializer, initargs: tuple) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGTERM})
+    if initializer is not None:
+        initializer(*initargs)
 
 
 class JacobianEvaluator:
@@ -123,10 +151,7 @@ class JacobianEvaluator:
     def start_pool(self) -> None:
         """Start the process pool (with more than one worker, where ``fork`` exists)."""
         if self.n_workers > 1 and "fork" in multiprocessing.get_all_start_methods():
-            context = multiprocessing.get_context("fork")
-            self.pool = context.Pool(
-                self.n_workers, initializer=_worker_init, initargs=(self.problem,)
-            )
+            self.pool = forked_pool(self.n_workers, _worker_init, (self.problem,))
 
     def close(self) -> None:
         """Stop the process pool, if any."""

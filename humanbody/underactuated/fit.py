@@ -53,7 +53,7 @@ from .config import (
     positive_int,
 )
 from .contact import nominal_contact
-from .evaluator import JACOBIANS, JacobianEvaluator
+from .evaluator import JACOBIANS, JacobianEvaluator, forked_pool
 from .reference import resolve_trial
 from .result import UnderactuatedResult, build_result
 from .shooting import FAILED_RESIDUAL, PARAMETER_SCALE, ResidualWeights, ShootingProblem
@@ -403,7 +403,6 @@ def _fit_starts_forked(
     """The starts on a pool of forked processes (``options.workers``, at most one per start);
     progress is told as each start ends. Returns the outcomes in the starts' order."""
     import dataclasses
-    import multiprocessing
 
     progress = options.progress
     _FORKED.update(
@@ -411,8 +410,7 @@ def _fit_starts_forked(
     )
     outcomes: dict[int, tuple] = {}
     try:
-        context = multiprocessing.get_context("fork")
-        with context.Pool(min(options.workers, len(starts))) as pool:
+        with forked_pool(min(options.workers, len(starts))) as pool:
             for index, outcome in pool.imap_unordered(_start_forked, enumerate(starts)):
                 outcomes[index] = outcome
                 if progress is not None:
