@@ -76,6 +76,11 @@ def forked_pool(n_workers: int, initializer=None, initargs: tuple = ()):
     to run there, and the pool then waited for them forever. So SIGTERM stays blocked while
     the pool forks its workers and starts its threads (which fork the replacements): a child
     inherits the mask, and unblocks SIGTERM only once the default action is back.
+
+    Examples:
+        >>> with forked_pool(2) as pool:
+        ...     pool.map(abs, [-1, -2, 3])
+        [1, 2, 3]
     """
     context = multiprocessing.get_context("fork")
     blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
